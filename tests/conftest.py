@@ -1,0 +1,97 @@
+"""Shared fixtures: small test models written from templates, so each test states its numbers."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+DATA = Path(__file__).parent / "data"
+ROOT = Path(__file__).resolve().parents[1]
+
+os.environ.setdefault("MPLBACKEND", "Agg")
+
+
+def vehicle_urdf(
+    *,
+    mass=100.0,
+    inertia=(10.0, 0.5, -0.3, 14.0, 0.2, 12.0),
+    volume=0.1,
+    cob=(0.01, -0.02, 0.05),
+    added_mass=None,
+    linear=(-20, -30, -40, -5, -6, -4),
+    quadratic=(-50, -70, -90, -8, -9, -7),
+    neutral=0,
+    rho=1028.0,
+) -> str:
+    """Text of a one-body vehicle URDF (ROS convention) with a fossen block."""
+    if added_mass is None:
+        added_mass = np.array(
+            [
+                [40, 1, -2, 0.5, -3, 0.2],
+                [1, 60, 1.5, 4, 0.1, 0.6],
+                [-2, 1.5, 90, 0.1, -4, 0.1],
+                [0.5, 4, 0.1, 5, 0.1, 0.2],
+                [-3, 0.1, -4, 0.1, 8, 0.05],
+                [0.2, 0.6, 0.1, 0.2, 0.05, 3],
+            ]
+        )
+    am = " ".join(str(float(x)) for x in np.asarray(added_mass).ravel())
+    ixx, ixy, ixz, iyy, iyz, izz = inertia
+    return f"""<?xml version="1.0"?>
+<robot name="test_vehicle">
+  <link name="base_link">
+    <inertial><origin xyz="0 0 0"/><mass value="{mass}"/>
+      <inertia ixx="{ixx}" ixy="{ixy}" ixz="{ixz}" iyy="{iyy}" iyz="{iyz}" izz="{izz}"/></inertial>
+    <collision><geometry><box size="1.0 0.8 0.6"/></geometry></collision>
+  </link>
+  <link name="arm_mount"/>
+  <joint name="arm_mount_joint" type="fixed"><parent link="base_link"/><child link="arm_mount"/><origin xyz="0.5 0.1 -0.3"/></joint>
+  <gazebo><plugin name="uuv_plugin" filename="libuuv_underwater_object_ros_plugin.so">
+    <fluid_density>{rho}</fluid_density>
+    <link name="base_link">
+      <neutrally_buoyant>{neutral}</neutrally_buoyant>
+      <volume>{volume}</volume>
+      <center_of_buoyancy>{cob[0]} {cob[1]} {cob[2]}</center_of_buoyancy>
+      <hydrodynamic_model><type>fossen</type>
+        <added_mass>{am}</added_mass>
+        <linear_damping>{' '.join(map(str, linear))}</linear_damping>
+        <quadratic_damping>{' '.join(map(str, quadratic))}</quadratic_damping>
+      </hydrodynamic_model>
+    </link>
+  </plugin></gazebo>
+</robot>
+"""
+
+
+@pytest.fixture
+def write_urdf(tmp_path):
+    """Write URDF text to a file in the test's folder and return its path."""
+
+    def _write(text: str, name: str = "model.urdf") -> Path:
+        path = tmp_path / name
+        path.write_text(text)
+        return path
+
+    return _write
+
+
+@pytest.fixture
+def box_arm_system():
+    """The test vehicle with the two-link test arm (tests/data)."""
+    import urvm
+
+    return urvm.load_system(vehicle=DATA / "box_vehicle.urdf", arms=[dict(urdf=DATA / "arm2.urdf", mount_frame="arm_mount")])
+
+
+def random_state(system, seed=0, speed=1.0):
+    """A random configuration (any orientation) and velocity."""
+    import pinocchio as pin
+
+    rng = np.random.default_rng(seed)
+    q = pin.randomConfiguration(system.model, -np.ones(system.nq) * 2, np.ones(system.nq) * 2)
+    q[:3] = rng.normal(size=3)
+    v = speed * rng.normal(size=system.nv)
+    return q, v

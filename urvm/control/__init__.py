@@ -1,0 +1,1 @@
+"""Controllers: sliding mode, H-infinity by LMI, the combined scheme, coupling feedforward."""

@@ -1,0 +1,353 @@
+"""The plant: exact equations of motion of the vehicle-manipulator tree in water.
+
+    M_total(q) qdd = tau - b(q, v)
+
+with ``M_total = M_rigid + sum_j J_j^T M_A,j J_j`` (added mass in the mass matrix, never as a
+force of a previous step's acceleration) and
+
+    b = nle_rigid(q, v)  (Coriolis, centripetal, gravity: Pinocchio's RNEA)
+        + sum_j J_j^T [ M_A,j (Jdot_j v - nudot_c,j) + C_A(nu_r,j) nu_r,j + D(nu_r,j) nu_r,j - f_buoyancy,j ]
+
+where ``J_j`` is the LOCAL Jacobian of body ``j`` and ``nu_r = nu - nu_c`` its velocity relative to a
+uniform current (Fossen 2011, Eq. 10.1 extended body by body). Added mass and linear damping
+are summed per Pinocchio body once, at build time, since both transform covariantly with
+constant frame changes; quadratic damping and forward-speed damping are applied in each
+link's own element frame because ``|nu|`` does not.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+import pinocchio as pin
+
+from urvm.hydro.formulas import coriolis_force
+from urvm.model.build import GRAVITY, VEHICLE_JOINT, ArmInfo, SystemModel
+
+LOCAL = pin.ReferenceFrame.LOCAL
+
+
+@dataclass(frozen=True)
+class HydroOptions:
+    """Which physical effects the plant includes, and the fluid's state."""
+
+    added_mass: bool = True
+    damping: bool = True
+    buoyancy: bool = True
+    gravity: bool = True
+    current_N: tuple[float, float, float] = (0.0, 0.0, 0.0)  # m/s, uniform current in the NED world
+    added_mass_scale: float = 1.0  # multiplies every added-mass matrix (controller models)
+    damping_scale: float = 1.0  # multiplies every damping matrix (controller models)
+
+
+class _HydroTable:
+    """Constant arrays of the hot path for a set of hydro elements, grouped by Pinocchio body."""
+
+    def __init__(self, elements, opts: HydroOptions):
+        joints = sorted({e.joint for e in elements})
+        self.joints = joints
+        index = {j: k for k, j in enumerate(joints)}
+        n = len(joints)
+        MA = np.zeros((n, 6, 6))
+        DL = np.zeros((n, 6, 6))
+        rhoV = np.zeros(n)
+        first_moment = np.zeros((n, 3))
+        quad = []
+        for e in elements:
+            k = index[e.joint]
+            X = e.X_ej
+            MA[k] += X.T @ e.added_mass @ X
+            DL[k] += X.T @ e.linear_damping @ X
+            rhoV[k] += e.buoyancy_mass
+            first_moment[k] += e.buoyancy_mass * e.cob_j
+            if np.any(e.quadratic_damping) or np.any(e.linear_damping_forward_speed):
+                quad.append((k, X, e.quadratic_damping, e.linear_damping_forward_speed))
+        MA *= opts.added_mass_scale
+        self.MA = 0.5 * (MA + MA.transpose(0, 2, 1))
+        self.DL = DL * opts.damping_scale
+        self.rhoV = rhoV
+        self.cob = np.divide(first_moment, rhoV[:, None], out=np.zeros_like(first_moment), where=rhoV[:, None] > 0)
+        self.quad_idx = np.array([q[0] for q in quad], dtype=int)
+        self.quad_X = np.array([q[1] for q in quad]).reshape(-1, 6, 6)
+        self.quad_D = np.array([q[2] for q in quad]).reshape(-1, 6, 6) * opts.damping_scale
+        self.quad_L = np.array([q[3] for q in quad]).reshape(-1, 6, 6) * opts.damping_scale
+        self.has_lfs = bool(np.any(self.quad_L))
+        self.v_c = np.asarray(opts.current_N, dtype=float)
+        self.has_current = bool(np.any(self.v_c))
+        self.opts = opts
+
+    def forces(self, V, A, R) -> np.ndarray:
+        """Hydrodynamic force on each body (n, 6), LOCAL frame, from its twist ``V``, the
+        acceleration ``A`` that multiplies the added mass, and its rotation ``R`` in the world.
+
+        ``F = -M_A (A - nudot_c) - C_A(nu_r) nu_r - D(nu_r) nu_r + f_buoyancy``.
+        """
+        o = self.opts
+        F = np.zeros((len(self.joints), 6))
+        if self.has_current:
+            vc = np.einsum("kji,j->ki", R, self.v_c)
+            Vr = V.copy()
+            Vr[:, :3] -= vc
+        else:
+            Vr = V
+        if o.added_mass:
+            if self.has_current:
+                # nu_r_dot = nu_dot - nu_c_dot, with d/dt (R^T v_c) = -w x (R^T v_c)
+                A = A.copy()
+                A[:, :3] += np.cross(V[:, 3:], vc)
+            F -= np.einsum("kij,kj->ki", self.MA, A) + coriolis_force(self.MA, Vr)
+        if o.damping:
+            F -= np.einsum("kij,kj->ki", self.DL, Vr)
+            if self.quad_idx.size:
+                nu_e = np.einsum("eij,ej->ei", self.quad_X, Vr[self.quad_idx])
+                f_e = np.einsum("eij,ej->ei", self.quad_D, np.abs(nu_e) * nu_e)
+                if self.has_lfs:
+                    f_e += nu_e[:, :1] * np.einsum("eij,ej->ei", self.quad_L, nu_e)
+                np.subtract.at(F, self.quad_idx, np.einsum("eji,ej->ei", self.quad_X, f_e))
+        if o.buoyancy:
+            f_lin = -(self.rhoV * GRAVITY)[:, None] * R[:, 2, :]  # R^T e_z = row 2 of R
+            F[:, :3] += f_lin
+            F[:, 3:] += np.cross(self.cob, f_lin)
+        return F
+
+
+class System:
+    """A vehicle with its arms, in water: the Pinocchio model plus every body's hydrodynamics.
+
+    A System never changes after it is built; :meth:`with_options` and :meth:`scaled` return
+    new Systems that share the immutable model. Each System owns one Pinocchio ``data``
+    workspace, so one System must not be used from two threads at once (make one per thread
+    with :meth:`copy`).
+
+    Parameters
+    ----------
+    system_model : SystemModel
+        What :func:`urvm.model.build.build` returns.
+    options : HydroOptions, optional
+        Physical effects to include (all by default).
+    """
+
+    def __init__(self, system_model: SystemModel, options: HydroOptions | None = None, spec: dict | None = None):
+        self.system_model = system_model
+        self.options = options or HydroOptions()
+        self.spec = spec or {"name": system_model.name}
+        model = system_model.model
+        if not self.options.gravity:
+            model = pin.Model(model)
+            model.gravity = pin.Motion.Zero()
+        self.model = model
+        self.data = model.createData()
+        self._t = _HydroTable(system_model.elements, self.options)
+        self._arm_fixed = [
+            _HydroTable([system_model.elements[i] for i in arm.fixed_elements], self.options) for arm in system_model.arms
+        ]
+        self._zero_v = np.zeros(model.nv)
+        self._fext = pin.StdVec_Force()
+        for _ in range(model.njoints):
+            self._fext.append(pin.Force.Zero())
+
+    # ----------------------------------------------------------------- descriptors
+    @property
+    def name(self) -> str:
+        return self.system_model.name
+
+    @property
+    def visual_model(self) -> pin.GeometryModel:
+        return self.system_model.visual_model
+
+    @property
+    def collision_model(self) -> pin.GeometryModel:
+        return self.system_model.collision_model
+
+    @property
+    def arms(self) -> tuple[ArmInfo, ...]:
+        return self.system_model.arms
+
+    @property
+    def arm_names(self) -> tuple[str, ...]:
+        return tuple(a.name for a in self.system_model.arms)
+
+    @property
+    def thrusters(self):
+        return self.system_model.thrusters
+
+    @property
+    def bodies(self):
+        return self.system_model.bodies
+
+    @property
+    def nq(self) -> int:
+        return self.model.nq
+
+    @property
+    def nv(self) -> int:
+        return self.model.nv
+
+    @property
+    def n_joints(self) -> int:
+        """Number of arm joint velocities (``nv - 6``)."""
+        return self.model.nv - 6
+
+    def neutral(self) -> np.ndarray:
+        """Configuration at the world origin, level, every joint at zero."""
+        return pin.neutral(self.model)
+
+    # ----------------------------------------------------------------- variants
+    def with_options(self, **changes) -> "System":
+        """A System with some :class:`HydroOptions` changed, e.g. ``with_options(damping=False)``.
+
+        ``hydrodynamics=False`` switches added mass, damping and buoyancy off together.
+        """
+        if "hydrodynamics" in changes:
+            flag = changes.pop("hydrodynamics")
+            for key in ("added_mass", "damping", "buoyancy"):
+                changes.setdefault(key, flag)
+        if "current_N" in changes:
+            changes["current_N"] = tuple(float(c) for c in changes["current_N"])
+        return System(self.system_model, replace(self.options, **changes), self.spec)
+
+    def scaled(self, *, added_mass: float = 1.0, damping: float = 1.0) -> "System":
+        """A model whose added-mass and damping matrices are scaled (a controller's imperfect model)."""
+        return self.with_options(
+            added_mass_scale=self.options.added_mass_scale * added_mass, damping_scale=self.options.damping_scale * damping
+        )
+
+    def copy(self) -> "System":
+        """The same System with its own Pinocchio workspace."""
+        return System(self.system_model, self.options, self.spec)
+
+    # ----------------------------------------------------------------- hot path
+    def _kinematics(self, q, v):
+        """RNEA bias, mass matrix and Jacobians in one Pinocchio pass."""
+        model, data = self.model, self.data
+        pin.computeAllTerms(model, data, q, v)
+        M = data.M
+        M = np.triu(M) + np.triu(M, 1).T
+        return M, data.nle
+
+    def _gather(self, joints):
+        data = self.data
+        V = np.array([data.v[j].vector for j in joints])
+        A = np.array([data.a[j].vector for j in joints])
+        R = np.array([data.oMi[j].rotation for j in joints])
+        return V, A, R
+
+    def _hydro(self):
+        """Stacked LOCAL Jacobians ``J`` (6n x nv) and hydro forces ``F`` (n, 6) from ``self.data``.
+
+        ``F`` holds buoyancy, damping, the added-mass Coriolis force and the added mass times the
+        acceleration in ``data.a`` (the bias ``Jdot v`` after :meth:`_kinematics`).
+        """
+        t = self._t
+        J = np.concatenate([pin.getJointJacobian(self.model, self.data, j, LOCAL) for j in t.joints])
+        return J, t.forces(*self._gather(t.joints))
+
+    def mass_matrix(self, q) -> np.ndarray:
+        """``M_total(q)``: rigid-body plus added mass, nv x nv."""
+        M, _ = self._kinematics(q, self._zero_v)
+        if not self.options.added_mass:
+            return M
+        J, _ = self._hydro()
+        return M + self._added_mass_term(J)
+
+    def _added_mass_term(self, J):
+        n = len(self._t.joints)
+        Jb = J.reshape(n, 6, -1)
+        return np.einsum("kia,kij,kjb->ab", Jb, self._t.MA, Jb, optimize=True)
+
+    def bias(self, q, v) -> np.ndarray:
+        """``b(q, v)``: every generalized force that is not ``M_total qdd`` or the input."""
+        _, nle = self._kinematics(q, v)
+        J, F = self._hydro()
+        return nle - J.T @ F.ravel()
+
+    def forward_dynamics(self, q, v, tau) -> np.ndarray:
+        """Accelerations ``qdd`` with all hydrodynamics.
+
+        Parameters
+        ----------
+        q : (nq,) array
+            Configuration (position in N, quaternion x y z w of R_NB, joints).
+        v : (nv,) array
+            ``[nu_B, joint rates]``.
+        tau : (nv,) array
+            Generalized input: body wrench on the vehicle (body frame, about its origin) and
+            joint torques.
+        """
+        M, nle = self._kinematics(q, v)
+        J, F = self._hydro()
+        if self.options.added_mass:
+            M = M + self._added_mass_term(J)
+        rhs = tau - nle + J.T @ F.ravel()
+        return np.linalg.solve(M, rhs)
+
+    def inverse_dynamics(self, q, v, qdd) -> np.ndarray:
+        """Generalized force that produces ``qdd``: the inverse of :meth:`forward_dynamics`."""
+        M, nle = self._kinematics(q, v)
+        J, F = self._hydro()
+        if self.options.added_mass:
+            M = M + self._added_mass_term(J)
+        return M @ qdd + nle - J.T @ F.ravel()
+
+    # ----------------------------------------------------------------- coupling
+    def body_forces(self, q, v, qdd) -> dict[int, np.ndarray]:
+        """Hydrodynamic force on every hydro body (LOCAL), the added mass of the full acceleration included."""
+        pin.forwardKinematics(self.model, self.data, q, v, qdd)
+        t = self._t
+        F = t.forces(*self._gather(t.joints))
+        return {j: F[k] for k, j in enumerate(t.joints)}
+
+    def junction_wrenches(self, q, v, qdd) -> np.ndarray:
+        """The wrench each arm exerts on the vehicle at its mount, from Pinocchio's RNEA.
+
+        Returns
+        -------
+        (n_arms, 6) array
+            ``[force, moment]`` in the vehicle body frame B, the moment about the mount point
+            (the origin of the arm's root link).
+        """
+        model, data = self.model, self.data
+        forces = self.body_forces(q, v, qdd)
+        fext = self._fext
+        for j in range(model.njoints):
+            fext[j] = pin.Force(forces[j]) if j in forces else pin.Force.Zero()
+        pin.rnea(model, data, q, v, qdd, fext)
+        out = np.zeros((len(self.arms), 6))
+        if not self.arms:
+            return out
+        v_B = data.v[VEHICLE_JOINT]
+        a_B = data.a[VEHICLE_JOINT]
+        g_B = data.oMi[VEHICLE_JOINT].actInv(model.gravity)
+        for i, arm in enumerate(self.arms):
+            on_arm = np.zeros(6)  # wrench the vehicle applies to the arm, body frame, about B's origin
+            for k in arm.root_joints:
+                on_arm += data.liMi[k].act(data.f[k]).vector
+            I = arm.fixed_inertia
+            if I.mass > 0:
+                on_arm += (I * (a_B - g_B) + v_B.cross(I * v_B)).vector
+            if arm.fixed_elements:
+                fixed = self._arm_fixed[i]
+                on_arm -= fixed.forces(*self._gather(fixed.joints))[0]
+            f, m = -on_arm[:3], -on_arm[3:]
+            p = model.frames[arm.mount_frame_id].placement.translation
+            out[i, :3] = f
+            out[i, 3:] = m - np.cross(p, f)
+        return out
+
+    # ----------------------------------------------------------------- energy, momentum
+    def kinetic_energy(self, q, v) -> float:
+        """Kinetic energy of bodies plus fluid, ``1/2 v^T M_total v``, J."""
+        return 0.5 * v @ self.mass_matrix(q) @ v
+
+    def momentum_N(self, q, v) -> np.ndarray:
+        """Total spatial momentum (rigid + fluid impulse), world frame about the world origin."""
+        model, data = self.model, self.data
+        pin.forwardKinematics(model, data, q, v)
+        h = np.zeros(6)
+        for j in range(1, model.njoints):
+            h += data.oMi[j].act(model.inertias[j] * data.v[j]).vector
+        if self.options.added_mass:
+            for k, j in enumerate(self._t.joints):
+                h += data.oMi[j].act(pin.Force(self._t.MA[k] @ data.v[j].vector)).vector
+        return h

@@ -1,0 +1,253 @@
+"""The closed-loop simulator: plant + actuators + an optional controller, integrated together.
+
+Integration is a Runge-Kutta-Munthe-Kaas scheme of order 4 on the configuration manifold:
+the configuration is ``q0 ⊕ δ`` (Pinocchio's ``integrate``, the SE(3) exponential for the
+free flyer), the stages integrate ``δ' = dexp⁻¹_δ(v)`` with Pinocchio's ``dIntegrate``, so the
+quaternion stays a unit quaternion to machine precision and no Euler angle is integrated.
+Velocities and actuator states are Euclidean and take the classical RK4 weights.
+
+The controller runs at its own period (a multiple of the integration step); its output is held
+between steps (zero-order hold).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Callable
+
+import numpy as np
+import pinocchio as pin
+
+from urvm.actuators.thrusters import WrenchActuator
+from urvm.control.base import Controller, Measurement
+from urvm.errors import SimulationError
+from urvm.sim.result import Result, quat_to_euler_zyx
+
+ARG1 = pin.ArgumentPosition.ARG1
+
+# Bounds past which a state is not physical for these vehicles (checked every step).
+MAX_LINEAR_SPEED = 50.0  # m/s
+MAX_ANGULAR_SPEED = 200.0  # rad/s
+MAX_DISTANCE = 1.0e4  # m
+
+
+def _as_function(value, size: int, name: str) -> Callable[[float], np.ndarray]:
+    if value is None:
+        zero = np.zeros(size)
+        return lambda t: zero
+    if callable(value):
+        return value
+    arr = np.asarray(value, dtype=float)
+    if arr.shape != (size,):
+        raise SimulationError(f"{name} must have {size} values, got shape {arr.shape}")
+    return lambda t: arr
+
+
+def _check_state(t, q, v, nj):
+    if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+        bad = "q" if not np.all(np.isfinite(q)) else "v"
+        idx = int(np.flatnonzero(~np.isfinite(q if bad == "q" else v))[0])
+        raise SimulationError(f"simulation diverged at t = {t:.4f} s: {bad}[{idx}] is not finite", time=t, state=(q, v))
+    checks = (
+        (np.linalg.norm(v[:3]), MAX_LINEAR_SPEED, "vehicle linear speed", "m/s"),
+        (np.linalg.norm(v[3:6]), MAX_ANGULAR_SPEED, "vehicle angular speed", "rad/s"),
+        (np.max(np.abs(v[6:]), initial=0.0), MAX_ANGULAR_SPEED, "arm joint speed", "rad/s (or m/s)"),
+        (np.linalg.norm(q[:3]), MAX_DISTANCE, "distance from the origin", "m"),
+    )
+    for value, bound, what, unit in checks:
+        if value > bound:
+            raise SimulationError(
+                f"simulation diverged at t = {t:.4f} s: {what} {value:.4g} {unit} exceeds the physical bound {bound:g}",
+                time=t,
+                state=(q, v),
+            )
+
+
+class _Integrator:
+    """RKMK4 step of ``(q, v, x)`` with ``v' = a(q, v, x)`` and ``x' = g(x)``."""
+
+    def __init__(self, system, accel, act_deriv):
+        self.model = system.model
+        self.accel = accel
+        self.act_deriv = act_deriv
+        self.nv = system.model.nv
+
+    def _tangent(self, q0, delta, v):
+        """``δ'`` from the velocity at ``q0 ⊕ δ``: solve ``dIntegrate(q0, δ) δ' = v``."""
+        Jd = pin.dIntegrate(self.model, q0, delta, ARG1)
+        out = v.copy()
+        out[:6] = np.linalg.solve(Jd[:6, :6], v[:6])
+        return out
+
+    def step(self, q0, v0, x0, h):
+        integ = pin.integrate
+        a1 = self.accel(q0, v0, x0)
+        x1 = self.act_deriv(x0)
+        K1 = v0
+        d2 = 0.5 * h * K1
+        q2, v2, x2 = integ(self.model, q0, d2), v0 + 0.5 * h * a1, x0 + 0.5 * h * x1
+        a2, xd2 = self.accel(q2, v2, x2), self.act_deriv(x2)
+        K2 = self._tangent(q0, d2, v2)
+        d3 = 0.5 * h * K2
+        q3, v3, x3 = integ(self.model, q0, d3), v0 + 0.5 * h * a2, x0 + 0.5 * h * xd2
+        a3, xd3 = self.accel(q3, v3, x3), self.act_deriv(x3)
+        K3 = self._tangent(q0, d3, v3)
+        d4 = h * K3
+        q4, v4, x4 = integ(self.model, q0, d4), v0 + h * a3, x0 + h * xd3
+        a4, xd4 = self.accel(q4, v4, x4), self.act_deriv(x4)
+        K4 = self._tangent(q0, d4, v4)
+        q = integ(self.model, q0, h / 6.0 * (K1 + 2 * K2 + 2 * K3 + K4))
+        v = v0 + h / 6.0 * (a1 + 2 * a2 + 2 * a3 + a4)
+        x = x0 + h / 6.0 * (x1 + 2 * xd2 + 2 * xd3 + xd4)
+        return q, v, x
+
+
+def measure(t, q, v, tau_joint) -> Measurement:
+    """The exact measurement of a state."""
+    eta = np.concatenate([q[:3], quat_to_euler_zyx(q[3:7])])
+    return Measurement(t=t, q=q, v=v, eta=eta, nu=v[:6], tau_joint=tau_joint)
+
+
+def simulate(
+    system,
+    duration: float,
+    *,
+    dt: float = 0.02,
+    controller: Controller | None = None,
+    actuator=None,
+    joint_torque=None,
+    wrench_cmd=None,
+    disturbance=None,
+    q0=None,
+    v0=None,
+    record_every: int = 1,
+    progress: Callable[[float, float], None] | None = None,
+    callback: Callable[[float, np.ndarray, np.ndarray], None] | None = None,
+    meta: dict | None = None,
+) -> Result:
+    """Simulate the system for ``duration`` seconds.
+
+    Parameters
+    ----------
+    system : System
+        The plant (its own, true parameters).
+    duration : float
+        Simulated time, s.
+    dt : float
+        Integration step, s (RKMK4). The controller period must be a multiple of it.
+    controller : Controller, optional
+        Closed loop: the controller's commanded wrench goes through ``actuator``.
+    actuator : WrenchActuator or ThrusterArray, optional
+        Default: the paper's body wrench at the centre of mass with a 0.07 s lag.
+    joint_torque : callable ``t -> (nj,)`` or (nj,) array, optional
+        Torques of the arm joints (the pilot's command), N m.
+    wrench_cmd : callable ``t -> (6,)`` or (6,) array, optional
+        Open-loop body-wrench command when there is no controller.
+    disturbance : callable ``(t, q, v) -> (6,)``, optional
+        An extra body wrench on the vehicle (e.g. a tether), body frame about the body origin.
+    q0, v0 : arrays, optional
+        Initial state (default: neutral configuration, at rest).
+    record_every : int
+        Keep every k-th step in the result.
+    progress : callable ``(t, duration)``, optional
+        Called about a hundred times during the run.
+    callback : callable ``(t, q, v)``, optional
+        Called at every recorded step (e.g. a live viewer).
+    """
+    if duration <= 0 or dt <= 0:
+        raise SimulationError(f"duration and dt must be positive (got {duration}, {dt})")
+    nv, nj = system.nv, system.n_joints
+    actuator = actuator if actuator is not None else WrenchActuator()
+    tau_fn = _as_function(joint_torque, nj, "joint_torque")
+    wrench_fn = _as_function(wrench_cmd, 6, "wrench_cmd")
+    q = system.neutral() if q0 is None else np.array(q0, dtype=float)
+    v = np.zeros(nv) if v0 is None else np.array(v0, dtype=float)
+    x = actuator.initial_state()
+    n_steps = int(round(duration / dt))
+    ctrl_every = 1
+    if controller is not None:
+        ratio = controller.dt / dt
+        ctrl_every = max(1, int(round(ratio)))
+        if abs(ratio - ctrl_every) > 1e-6 * ratio:
+            raise SimulationError(f"the controller period {controller.dt} s is not a multiple of the integration step {dt} s")
+        controller.reset()
+
+    hold = {"command": actuator.command(np.zeros(6)), "wrench_cmd": np.zeros(6), "tau": tau_fn(0.0)}
+    tau = np.zeros(nv)
+
+    def accel(qs, vs, xs):
+        tau[:6] = actuator.wrench(xs)
+        if disturbance is not None:
+            tau[:6] += disturbance(t_now[0], qs, vs)
+        tau[6:] = hold["tau"]
+        return system.forward_dynamics(qs, vs, tau)
+
+    def act_deriv(xs):
+        return actuator.derivative(xs, hold["command"])
+
+    integrator = _Integrator(system, accel, act_deriv)
+    t_now = [0.0]
+    n_rec = n_steps // record_every + 1
+    rec = {
+        "t": np.zeros(n_rec), "q": np.zeros((n_rec, system.nq)), "v": np.zeros((n_rec, nv)),
+        "tau_joint": np.zeros((n_rec, nj)), "wrench_cmd": np.zeros((n_rec, 6)), "wrench_body": np.zeros((n_rec, 6)),
+        "actuator_state": np.zeros((n_rec, actuator.n)), "junction_wrenches": np.zeros((n_rec, len(system.arms), 6)),
+    }
+
+    def record(i, t):
+        tau[:6] = actuator.wrench(x)
+        if disturbance is not None:
+            tau[:6] += disturbance(t, q, v)
+        tau[6:] = hold["tau"]
+        qdd = system.forward_dynamics(q, v, tau)
+        rec["t"][i], rec["q"][i], rec["v"][i] = t, q, v
+        rec["tau_joint"][i] = hold["tau"]
+        rec["wrench_cmd"][i] = hold["wrench_cmd"]
+        rec["wrench_body"][i] = actuator.wrench(x)
+        rec["actuator_state"][i] = x
+        if system.arms:
+            rec["junction_wrenches"][i] = system.junction_wrenches(q, v, qdd)
+        if callback is not None:
+            callback(t, q, v)
+
+    wall0 = time.perf_counter()
+    progress_every = max(1, n_steps // 100)
+    i_rec = 0
+    for k in range(n_steps + 1):
+        t = k * dt
+        t_now[0] = t
+        hold["tau"] = np.asarray(tau_fn(t), dtype=float)
+        if k % ctrl_every == 0:
+            if controller is not None:
+                w = np.asarray(controller.step(measure(t, q, v, hold["tau"])), dtype=float)
+            else:
+                w = np.asarray(wrench_fn(t), dtype=float)
+            if w.shape != (6,) or not np.all(np.isfinite(w)):
+                raise SimulationError(f"the commanded wrench at t = {t:.4f} s is not six finite numbers: {w}", time=t)
+            hold["wrench_cmd"] = w
+            hold["command"] = actuator.command(w)
+        if k % record_every == 0:
+            record(i_rec, t)
+            i_rec += 1
+        if k == n_steps:
+            break
+        q, v, x = integrator.step(q, v, x, dt)
+        _check_state(t + dt, q, v, nj)
+        if progress is not None and k % progress_every == 0:
+            progress(t, duration)
+    wall = time.perf_counter() - wall0
+    if progress is not None:
+        progress(duration, duration)
+    info = {
+        "system": getattr(system, "spec", {"name": system.name}),
+        "dt": dt,
+        "duration": duration,
+        "control_dt": None if controller is None else controller.dt,
+        "controller": None if controller is None else getattr(controller, "name", type(controller).__name__),
+        "actuator": "thrusters" if hasattr(actuator, "B") else "wrench",
+        "wall_time_s": wall,
+        "real_time_factor": duration / wall if wall > 0 else math.inf,
+    }
+    info.update(meta or {})
+    return Result(**{k: val[:i_rec] for k, val in rec.items()}, meta=info)
