@@ -22,7 +22,10 @@ from dataclasses import dataclass, replace
 import numpy as np
 import pinocchio as pin
 
-from urvm.hydro.formulas import coriolis_force
+from scipy.linalg.lapack import dposv
+
+from urvm.errors import SimulationError
+from urvm.hydro.formulas import coriolis_force, cross, skew
 from urvm.model.build import GRAVITY, VEHICLE_JOINT, ArmInfo, SystemModel
 
 LOCAL = pin.ReferenceFrame.LOCAL
@@ -41,8 +44,38 @@ class HydroOptions:
     damping_scale: float = 1.0  # multiplies every damping matrix (controller models)
 
 
+def _coriolis_bilinear(M: np.ndarray) -> np.ndarray:
+    """``Q`` (6 x 36) with ``Q vec(nu nu^T) = C_A(nu) nu`` for the added mass ``M`` (Fossen Eq. 6.43)."""
+    Q = np.zeros((6, 36))
+    eye = np.eye(6)
+    for i in range(6):
+        for k in range(6):
+            Q[:, 6 * i + k] = _bilinear(M, eye[i], eye[k])
+    return Q
+
+
+def _bilinear(M, x, y):
+    """``B(x, y) = [y_w x a1; y_v x a1 + y_w x a2]`` with ``a = M x``; ``B(nu, nu) = C_A(nu) nu``."""
+    a = M @ x
+    return np.concatenate([np.cross(y[3:], a[:3]), np.cross(y[:3], a[:3]) + np.cross(y[3:], a[3:])])
+
+
 class _HydroTable:
-    """Constant arrays of the hot path for a set of hydro elements, grouped by Pinocchio body."""
+    """Constant arrays of the hot path for a set of hydro elements, grouped by Pinocchio body.
+
+    The force on body ``j`` is one linear map of a feature vector,
+
+        F_j = K_j [a_j, nu_r,j, vec(nu_r,j nu_r,j^T), down_j]  +  sum_e K_e [|nu_e| nu_e, u_e nu_e]
+
+    with ``K_j = [-M_A, -D_lin, -Q_A, B]`` (``Q_A`` the bilinear form of ``C_A(nu) nu``, ``B``
+    buoyancy at the centre of buoyancy, ``down`` the world's z axis in body axes) and, for the
+    quadratic and forward-speed damping of each link in its own element frame ``e``,
+    ``K_e = [-X_e^T D_quad, -X_e^T D_lfs]`` with ``nu_e = X_e nu_r,j``. All bodies are evaluated
+    by a single block matrix product, which keeps the number of NumPy calls independent of the
+    number of bodies.
+    """
+
+    N_FEAT = 51  # 6 + 6 + 36 + 3
 
     def __init__(self, elements, opts: HydroOptions):
         joints = sorted({e.joint for e in elements})
@@ -68,11 +101,24 @@ class _HydroTable:
         self.DL = DL * opts.damping_scale
         self.rhoV = rhoV
         self.cob = np.divide(first_moment, rhoV[:, None], out=np.zeros_like(first_moment), where=rhoV[:, None] > 0)
+        am, dmp, byc = float(opts.added_mass), float(opts.damping), float(opts.buoyancy)
+        nf = self.N_FEAT
+        K = np.zeros((6 * n, nf * n + 12 * len(quad)))
+        for k in range(n):
+            rows = slice(6 * k, 6 * k + 6)
+            c0 = nf * k
+            K[rows, c0 : c0 + 6] = -am * self.MA[k]
+            K[rows, c0 + 6 : c0 + 12] = -dmp * self.DL[k]
+            K[rows, c0 + 12 : c0 + 48] = -am * _coriolis_bilinear(self.MA[k])
+            f = -byc * rhoV[k] * GRAVITY
+            K[rows, c0 + 48 : c0 + 51] = np.vstack([f * np.eye(3), f * skew(self.cob[k])])
         self.quad_idx = np.array([q[0] for q in quad], dtype=int)
         self.quad_X = np.array([q[1] for q in quad]).reshape(-1, 6, 6)
-        self.quad_D = np.array([q[2] for q in quad]).reshape(-1, 6, 6) * opts.damping_scale
-        self.quad_L = np.array([q[3] for q in quad]).reshape(-1, 6, 6) * opts.damping_scale
-        self.has_lfs = bool(np.any(self.quad_L))
+        for i, (k, X, Dq, Dl) in enumerate(quad):
+            c0 = nf * n + 12 * i
+            K[6 * k : 6 * k + 6, c0 : c0 + 6] -= dmp * opts.damping_scale * X.T @ Dq
+            K[6 * k : 6 * k + 6, c0 + 6 : c0 + 12] -= dmp * opts.damping_scale * X.T @ Dl
+        self.K = K
         self.v_c = np.asarray(opts.current_N, dtype=float)
         self.has_current = bool(np.any(self.v_c))
         self.opts = opts
@@ -83,33 +129,20 @@ class _HydroTable:
 
         ``F = -M_A (A - nudot_c) - C_A(nu_r) nu_r - D(nu_r) nu_r + f_buoyancy``.
         """
-        o = self.opts
-        F = np.zeros((len(self.joints), 6))
         if self.has_current:
             vc = np.einsum("kji,j->ki", R, self.v_c)
-            Vr = V.copy()
-            Vr[:, :3] -= vc
+            Vr = V - np.concatenate([vc, np.zeros_like(vc)], axis=1)
+            # nu_r_dot = nu_dot - nu_c_dot, with d/dt (R^T v_c) = -w x (R^T v_c)
+            A = A + np.concatenate([cross(V[:, 3:], vc), np.zeros_like(vc)], axis=1)
         else:
             Vr = V
-        if o.added_mass:
-            if self.has_current:
-                # nu_r_dot = nu_dot - nu_c_dot, with d/dt (R^T v_c) = -w x (R^T v_c)
-                A = A.copy()
-                A[:, :3] += np.cross(V[:, 3:], vc)
-            F -= np.einsum("kij,kj->ki", self.MA, A) + coriolis_force(self.MA, Vr)
-        if o.damping:
-            F -= np.einsum("kij,kj->ki", self.DL, Vr)
-            if self.quad_idx.size:
-                nu_e = np.einsum("eij,ej->ei", self.quad_X, Vr[self.quad_idx])
-                f_e = np.einsum("eij,ej->ei", self.quad_D, np.abs(nu_e) * nu_e)
-                if self.has_lfs:
-                    f_e += nu_e[:, :1] * np.einsum("eij,ej->ei", self.quad_L, nu_e)
-                np.subtract.at(F, self.quad_idx, np.einsum("eji,ej->ei", self.quad_X, f_e))
-        if o.buoyancy:
-            f_lin = -(self.rhoV * GRAVITY)[:, None] * R[:, 2, :]  # R^T e_z = row 2 of R
-            F[:, :3] += f_lin
-            F[:, 3:] += np.cross(self.cob, f_lin)
-        return F
+        n = len(self.joints)
+        feats = np.concatenate([A, Vr, (Vr[:, :, None] * Vr[:, None, :]).reshape(n, 36), R[:, 2, :]], axis=1).ravel()
+        if self.quad_idx.size:
+            nu_e = (self.quad_X @ Vr[self.quad_idx][:, :, None])[:, :, 0]
+            quad = np.concatenate([np.abs(nu_e) * nu_e, nu_e[:, :1] * nu_e], axis=1).ravel()
+            feats = np.concatenate([feats, quad])
+        return (self.K @ feats).reshape(n, 6)
 
 
 class System:
@@ -219,48 +252,57 @@ class System:
 
     # ----------------------------------------------------------------- hot path
     def _kinematics(self, q, v):
-        """RNEA bias, mass matrix and Jacobians in one Pinocchio pass."""
-        model, data = self.model, self.data
-        pin.computeAllTerms(model, data, q, v)
-        M = data.M
-        M = np.triu(M) + np.triu(M, 1).T
-        return M, data.nle
+        """One Pinocchio pass: mass matrix (upper triangle filled), bias ``nle``, Jacobians,
+        body velocities and bias accelerations ``Jdot v`` (LOCAL)."""
+        pin.computeAllTerms(self.model, self.data, q, v)
+        return self.data.M, self.data.nle
 
-    def _gather(self, joints):
+    def _gather(self, joints, v=None):
+        """Twists, accelerations (``data.a``) and rotations of ``joints``; twists from ``J v`` when given."""
         data = self.data
-        V = np.array([data.v[j].vector for j in joints])
         A = np.array([data.a[j].vector for j in joints])
         R = np.array([data.oMi[j].rotation for j in joints])
+        if v is None:
+            V = np.array([data.v[j].vector for j in joints])
+        else:
+            V = v
         return V, A, R
 
-    def _hydro(self):
+    def _hydro(self, v):
         """Stacked LOCAL Jacobians ``J`` (6n x nv) and hydro forces ``F`` (n, 6) from ``self.data``.
 
         ``F`` holds buoyancy, damping, the added-mass Coriolis force and the added mass times the
         acceleration in ``data.a`` (the bias ``Jdot v`` after :meth:`_kinematics`).
         """
-        t = self._t
-        J = np.concatenate([pin.getJointJacobian(self.model, self.data, j, LOCAL) for j in t.joints])
-        return J, t.forces(*self._gather(t.joints))
+        t, model, data = self._t, self.model, self.data
+        J = np.concatenate([pin.getJointJacobian(model, data, j, LOCAL) for j in t.joints])
+        V = (J @ v).reshape(-1, 6)
+        return J, t.forces(*self._gather(t.joints, V))
 
     def mass_matrix(self, q) -> np.ndarray:
-        """``M_total(q)``: rigid-body plus added mass, nv x nv."""
+        """``M_total(q)``: rigid-body plus added mass, nv x nv, symmetric."""
         M, _ = self._kinematics(q, self._zero_v)
+        M = np.triu(M) + np.triu(M, 1).T
         if not self.options.added_mass:
             return M
-        J, _ = self._hydro()
+        J, _ = self._hydro(self._zero_v)
         return M + self._added_mass_term(J)
 
     def _added_mass_term(self, J):
-        n = len(self._t.joints)
-        Jb = J.reshape(n, 6, -1)
-        return np.einsum("kia,kij,kjb->ab", Jb, self._t.MA, Jb, optimize=True)
+        """``sum_j J_j^T M_A,j J_j`` from the stacked Jacobians."""
+        Jb = J.reshape(len(self._t.joints), 6, -1)
+        return J.T @ (self._t.MA @ Jb).reshape(J.shape)
+
+    def _assemble(self, q, v):
+        M, nle = self._kinematics(q, v)
+        J, F = self._hydro(v)
+        if self.options.added_mass:
+            M = M + self._added_mass_term(J)
+        return M, nle - J.T @ F.ravel()
 
     def bias(self, q, v) -> np.ndarray:
         """``b(q, v)``: every generalized force that is not ``M_total qdd`` or the input."""
-        _, nle = self._kinematics(q, v)
-        J, F = self._hydro()
-        return nle - J.T @ F.ravel()
+        return self._assemble(q, v)[1]
 
     def forward_dynamics(self, q, v, tau) -> np.ndarray:
         """Accelerations ``qdd`` with all hydrodynamics.
@@ -275,20 +317,18 @@ class System:
             Generalized input: body wrench on the vehicle (body frame, about its origin) and
             joint torques.
         """
-        M, nle = self._kinematics(q, v)
-        J, F = self._hydro()
-        if self.options.added_mass:
-            M = M + self._added_mass_term(J)
-        rhs = tau - nle + J.T @ F.ravel()
-        return np.linalg.solve(M, rhs)
+        M, b = self._assemble(q, v)
+        # Cholesky solve reading the upper triangle only (Pinocchio's CRBA fills that one).
+        _, qdd, info = dposv(M, tau - b, lower=0)
+        if info != 0:
+            raise SimulationError(f"the mass matrix is not positive definite (LAPACK dposv info {info}) at q = {q}")
+        return qdd
 
     def inverse_dynamics(self, q, v, qdd) -> np.ndarray:
         """Generalized force that produces ``qdd``: the inverse of :meth:`forward_dynamics`."""
-        M, nle = self._kinematics(q, v)
-        J, F = self._hydro()
-        if self.options.added_mass:
-            M = M + self._added_mass_term(J)
-        return M @ qdd + nle - J.T @ F.ravel()
+        M, b = self._assemble(q, v)
+        M = np.triu(M) + np.triu(M, 1).T
+        return M @ qdd + b
 
     # ----------------------------------------------------------------- coupling
     def body_forces(self, q, v, qdd) -> dict[int, np.ndarray]:

@@ -20,6 +20,15 @@ def skew(a: np.ndarray) -> np.ndarray:
     return S
 
 
+_I1 = np.array([1, 2, 0])
+_I2 = np.array([2, 0, 1])
+
+
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross product of (..., 3) arrays (as ``np.cross``, several times faster on small stacks)."""
+    return a.take(_I1, -1) * b.take(_I2, -1) - a.take(_I2, -1) * b.take(_I1, -1)
+
+
 def coriolis_force(M: np.ndarray, nu: np.ndarray) -> np.ndarray:
     """Coriolis-centripetal force ``C(nu) nu`` of a symmetric 6x6 inertia ``M``.
 
@@ -41,7 +50,10 @@ def coriolis_force(M: np.ndarray, nu: np.ndarray) -> np.ndarray:
     """
     a = np.einsum("...ij,...j->...i", M, nu)
     v, w = nu[..., :3], nu[..., 3:]
-    return np.concatenate([np.cross(w, a[..., :3]), np.cross(v, a[..., :3]) + np.cross(w, a[..., 3:])], axis=-1)
+    a1, a2 = a[..., :3], a[..., 3:]
+    # one cross product of stacked operands: [w x a1, v x a1, w x a2]
+    c = cross(np.concatenate([w, v, w], axis=-1).reshape(nu.shape[:-1] + (3, 3)), np.concatenate([a1, a1, a2], axis=-1).reshape(nu.shape[:-1] + (3, 3)))
+    return np.concatenate([c[..., 0, :], c[..., 1, :] + c[..., 2, :]], axis=-1)
 
 
 def coriolis_matrix(M: np.ndarray, nu: np.ndarray) -> np.ndarray:
