@@ -88,10 +88,11 @@ def box_arm_system():
 
 def random_state(system, seed=0, speed=1.0):
     """A random configuration (any orientation) and velocity."""
-    import pinocchio as pin
-
     rng = np.random.default_rng(seed)
-    q = pin.randomConfiguration(system.model, -np.ones(system.nq) * 2, np.ones(system.nq) * 2)
+    q = system.neutral()
     q[:3] = rng.normal(size=3)
+    quat = rng.normal(size=4)
+    q[3:7] = quat / np.linalg.norm(quat)
+    q[7:] = rng.uniform(-2.0, 2.0, size=system.nq - 7)
     v = speed * rng.normal(size=system.nv)
     return q, v

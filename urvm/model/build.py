@@ -177,11 +177,18 @@ def _mesh_box(mesh, file, link, package_dirs):
     try:
         loaded = trimesh.load(str(path), force="mesh")
         lo, hi = loaded.bounds
+        # The displaced volume is the mesh's own (convex hull when it is not watertight); the
+        # box keeps the bounding box's proportions, scaled to that volume.
+        volume = abs(loaded.volume) if loaded.is_watertight else abs(loaded.convex_hull.volume)
     except Exception as exc:  # trimesh raises many types
         warnings.warn(f"{file}: body '{link}': cannot read mesh '{path}' ({exc}); the link gets no hydrodynamics", stacklevel=4)
         return None
     scale = np.ones(3) if mesh.scale is None else np.broadcast_to(np.asarray(mesh.scale, dtype=float), (3,))
-    return 0.5 * (lo + hi) * scale, np.maximum((hi - lo) * scale, 1e-4)
+    size = np.maximum((hi - lo) * scale, 1e-4)
+    volume *= abs(np.prod(scale))
+    if volume > 0:
+        size = size * (volume / np.prod(size)) ** (1.0 / 3.0)
+    return 0.5 * (lo + hi) * scale, size
 
 
 def _joint_placement(model: pin.Model, frame_id: int) -> tuple[int, pin.SE3]:
@@ -197,6 +204,13 @@ def build(composition: Composition, *, name: str = "custom") -> SystemModel:
     except Exception as exc:
         raise ModelError(f"Pinocchio could not build the composed model: {exc}", file=composition.vehicle_file) from None
     model.gravity = pin.Motion(np.array([0.0, 0.0, GRAVITY, 0.0, 0.0, 0.0]))
+    for j in range(1, model.njoints):
+        if model.inertias[j].mass <= 0.0:
+            body = next((f.name for f in model.frames if f.parentJoint == j and f.type == pin.FrameType.BODY), model.names[j])
+            raise ModelError(
+                f"the body moved by joint '{model.names[j]}' has no mass (it and every link fixed to it are massless)",
+                file=composition.link_source.get(body, composition.vehicle_file), body=body, field="inertial/mass",
+            )
     package_dirs = list(composition.package_dirs)
     geoms = {}
     with warnings.catch_warnings():

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import logging
 import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
@@ -24,6 +25,8 @@ from urvm.errors import ModelError
 from urvm.model.hydro_params import HydroSpec, ThrusterSpec, parse_hydro_blocks, parse_thrusters
 
 BODY_FRAME_LINK = "urvm_body_frd"
+# yourdfpy logs every mesh it cannot resolve while writing; urvm resolves meshes itself and warns once.
+logging.getLogger("yourdfpy").setLevel(logging.ERROR)
 _ROS_TO_FRD_RPY = (math.pi, 0.0, 0.0)
 
 
@@ -139,6 +142,8 @@ def _check_links(robot: yourdfpy.Robot, path: Path) -> str:
             if link.name in moving_children or link.name == roots[0] and not robot.joints:
                 raise ModelError("link has no <inertial>, but it moves on its own joint", file=path, body=link.name, field="inertial")
             continue
+        if inertial.mass == 0.0 and not np.any(inertial.inertia):
+            continue  # a massless frame (end-effector, tool point); the moving body it rides on is checked at build
         check_inertial(inertial.mass, inertial.inertia, path, link.name)
     return roots[0]
 

@@ -1,0 +1,230 @@
+"""The ``urvm`` command line: a thin parser over the library.
+
+Every command parses its arguments and calls one library function. A :class:`UrvmError`
+(bad file, bad parameter, diverged run) is printed as one line without a traceback and the
+command exits with status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from urvm.errors import UrvmError
+
+
+class Progress:
+    """A one-line progress display on stderr: fraction, rate and time left."""
+
+    def __init__(self, label: str, stream=None, enabled: bool = True):
+        self.label = label
+        self.stream = stream or sys.stderr
+        self.enabled = enabled
+        self.t0 = time.perf_counter()
+        self._last = -1.0
+        self._last_wall = -1.0
+
+    def __call__(self, done: float, total: float, note: str = "") -> None:
+        if not self.enabled or total <= 0:
+            return
+        frac = min(max(done / total, 0.0), 1.0)
+        elapsed = time.perf_counter() - self.t0
+        if frac < 1.0 and (frac - self._last < 0.01 or elapsed - self._last_wall < 0.25):
+            return
+        self._last, self._last_wall = frac, elapsed
+        left = elapsed * (1 - frac) / frac if frac > 0 else float("nan")
+        bar = "#" * int(30 * frac)
+        msg = f"\r{self.label} [{bar:<30}] {100 * frac:5.1f}%  {elapsed:6.1f} s elapsed, {left:5.1f} s left {note}"
+        self.stream.write(msg[:160])
+        if frac >= 1.0:
+            self.stream.write("\n")
+        self.stream.flush()
+
+
+def _floats(text: str) -> list[float]:
+    try:
+        return [float(x) for x in text.replace(",", " ").split()]
+    except ValueError:
+        raise UrvmError(f"expected numbers separated by commas, got '{text}'") from None
+
+
+def _load(args):
+    import urvm
+
+    if args.arm:
+        arms = [dict(urdf=a, mount_frame=args.mount_frame, name=f"arm{i}" if len(args.arm) > 1 else "arm") for i, a in enumerate(args.arm)]
+        if args.system.endswith(".urdf"):
+            return urvm.load_system(vehicle=args.system, arms=arms)
+        return urvm.load_system(args.system, arms=arms)
+    return urvm.load_system(args.system)
+
+
+# --------------------------------------------------------------------------- model
+def cmd_model_list(args) -> int:
+    from urvm.model.registry import ROBOT_DATA_ARMS, shipped_systems
+
+    for name, entry in sorted(shipped_systems().items()):
+        print(f"{name:20s} {entry.get('description', '')}")
+    print("\narms from example-robot-data (mount with --arm example-robot-data:NAME):", ", ".join(sorted(ROBOT_DATA_ARMS)))
+    return 0
+
+
+def cmd_model_show(args) -> int:
+    from urvm.report import model_report
+
+    system = _load(args)
+    if args.write_urdf:
+        Path(args.write_urdf).write_text(system.system_model.urdf_xml)
+        print(f"composed URDF written to {args.write_urdf}")
+    if args.json:
+        print(json.dumps(model_report(system, as_dict=True), indent=2))
+    else:
+        print(model_report(system))
+    return 0
+
+
+# --------------------------------------------------------------------------- simulate
+def cmd_simulate(args) -> int:
+    out = Path(args.out) if args.out else None
+    progress = Progress("simulate", enabled=not args.quiet and not args.json)
+    if args.scenario:
+        from urvm.sim.run import run_scenario
+        from urvm.sim.scenario import load_scenario
+
+        scenario = load_scenario(args.scenario, args.set or [])
+        result, metrics = run_scenario(scenario, args.controller, out_dir=out, progress=progress)
+        summary = {"scenario": args.scenario, "controller": args.controller, "metrics": metrics, "meta": result.meta}
+    else:
+        if args.set:
+            raise UrvmError("--set needs --scenario")
+        from urvm.sim.simulator import simulate
+
+        system = _load(args)
+        torque = np.zeros(system.n_joints)
+        if args.torque:
+            values = _floats(args.torque)
+            if len(values) > system.n_joints:
+                raise UrvmError(f"--torque has {len(values)} values but the system has {system.n_joints} joints")
+            torque[: len(values)] = values
+        result = simulate(system, args.duration, dt=args.dt, joint_torque=torque, progress=progress)
+        summary = {
+            "system": system.name,
+            "duration_s": args.duration,
+            "final_position_m": result.position[-1].tolist(),
+            "final_euler_deg": np.degrees(result.euler[-1]).tolist(),
+            "max_junction_force_N": float(np.abs(result.junction_wrenches[..., :3]).max()) if system.arms else 0.0,
+            "real_time_factor": result.meta["real_time_factor"],
+        }
+        if out:
+            out.mkdir(parents=True, exist_ok=True)
+            path = result.save(out / "run.npz")
+            (out / "summary.json").write_text(json.dumps(summary, indent=2))
+            summary["result_file"] = str(path)
+    if args.replay:
+        _write_replay(result, args.replay)
+        summary["replay"] = args.replay
+    if args.json:
+        print(json.dumps(summary, indent=2, default=str))
+    else:
+        for key, value in summary.items():
+            if key not in ("meta",):
+                print(f"{key}: {value}")
+    return 0
+
+
+def _write_replay(result, path) -> None:
+    from urvm.system import system_from_spec
+    from urvm.viz.replay import record_replay
+
+    system = system_from_spec(result.meta["system"])
+    record_replay(system, result, path)
+    print(f"replay written to {path}", file=sys.stderr)
+
+
+def cmd_replay(args) -> int:
+    from urvm.sim.result import Result
+
+    _write_replay(Result.load(args.result), args.output)
+    return 0
+
+
+# --------------------------------------------------------------------------- reproduce
+def cmd_reproduce(args) -> int:
+    from urvm.sim.reproduce import reproduce
+
+    summary = reproduce(Path(args.out), duration=args.duration, progress=Progress("reproduce", enabled=not args.quiet))
+    if args.json:
+        print(json.dumps(summary, indent=2, default=str))
+    else:
+        print(f"results in {args.out}: summary.json, report.md, figures/, runs/")
+        for line in summary.get("headline", []):
+            print(line)
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="urvm", description="Underwater vehicle-manipulator simulation and control (Pinocchio).")
+    sub = p.add_subparsers(dest="command", required=True)
+
+    def system_args(sp):
+        sp.add_argument("system", nargs="?", default="paper", help="a shipped system name or a vehicle URDF (default: paper)")
+        sp.add_argument("--arm", action="append", help="an arm URDF to mount (repeatable), or example-robot-data:NAME")
+        sp.add_argument("--mount-frame", default="arm_mount", help="vehicle link that carries the arms (default: arm_mount)")
+
+    model = sub.add_parser("model", help="inspect models").add_subparsers(dest="model_command", required=True)
+    ml = model.add_parser("list", help="list the shipped systems")
+    ml.set_defaults(func=cmd_model_list)
+    ms = model.add_parser("show", help="bodies, masses, volumes, buoyancy, and where each coefficient came from")
+    system_args(ms)
+    ms.add_argument("--json", action="store_true", help="print the report as JSON")
+    ms.add_argument("--write-urdf", metavar="FILE", help="also write the composed URDF")
+    ms.set_defaults(func=cmd_model_show)
+
+    sim = sub.add_parser("simulate", help="run one simulation (open loop, or a scenario with a controller)")
+    system_args(sim)
+    sim.add_argument("--scenario", help="a shipped scenario name or a YAML/TOML file")
+    sim.add_argument("--controller", default="smc", help="none, smc, hinf, smc+hinf (with --scenario; suffix +ff for coupling feedforward)")
+    sim.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scenario field (repeatable)")
+    sim.add_argument("--duration", type=float, default=10.0, help="open loop: simulated time, s (default 10)")
+    sim.add_argument("--dt", type=float, default=0.02, help="open loop: integration step, s (default 0.02)")
+    sim.add_argument("--torque", help="open loop: joint torques, N m, comma separated (default: zero)")
+    sim.add_argument("--out", help="write run.npz and summary.json here")
+    sim.add_argument("--json", action="store_true", help="print the summary as JSON on stdout")
+    sim.add_argument("--replay", metavar="HTML", help="write a meshcat replay of the run")
+    sim.add_argument("--quiet", action="store_true", help="no progress display")
+    sim.set_defaults(func=cmd_simulate)
+
+    rep = sub.add_parser("reproduce", help="the paper's case study end to end")
+    rep.add_argument("--out", default="urvm-out", help="output folder (default: urvm-out)")
+    rep.add_argument("--duration", type=float, default=None, help="shorten the 60 s scenario (s)")
+    rep.add_argument("--json", action="store_true", help="print summary.json on stdout")
+    rep.add_argument("--quiet", action="store_true")
+    rep.set_defaults(func=cmd_reproduce)
+
+    rp = sub.add_parser("replay", help="turn a saved result into a self-contained HTML replay")
+    rp.add_argument("result", help="a result file (.npz)")
+    rp.add_argument("-o", "--output", default="replay.html")
+    rp.set_defaults(func=cmd_replay)
+    return p
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except UrvmError as exc:
+        print(f"urvm: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("urvm: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
