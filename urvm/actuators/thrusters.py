@@ -53,9 +53,10 @@ class WrenchActuator:
 
     def __post_init__(self):
         T = np.broadcast_to(np.asarray(self.time_constant, dtype=float), (6,)).copy()
-        if np.any(~np.isfinite(T)) or np.any(T < 0):
-            raise ModelError(f"time constants must be finite and non-negative, got {T}", field="time_constant")
+        if np.any(~np.isfinite(T)) or np.any(T <= 0):
+            raise ModelError(f"time constants must be finite and positive, got {T}", field="time_constant")
         object.__setattr__(self, "time_constant", T)
+        object.__setattr__(self, "_rate", 1.0 / T)
         m = np.full(6, np.inf) if self.max_wrench is None else np.broadcast_to(np.asarray(self.max_wrench, float), (6,)).copy()
         if np.any(m <= 0):
             raise ModelError("max_wrench must be positive", field="max_wrench")
@@ -68,8 +69,8 @@ class WrenchActuator:
         return np.clip(wrench_cmd, -self.max_wrench, self.max_wrench)
 
     def derivative(self, state: np.ndarray, command: np.ndarray) -> np.ndarray:
-        T = self.time_constant
-        return np.where(T > 0, (command - state) / np.where(T > 0, T, 1.0), 0.0)
+        """``(command - state) / T`` per axis."""
+        return (command - state) * self._rate
 
     def wrench(self, state: np.ndarray) -> np.ndarray:
         """Body wrench the actuator applies, body frame about the body origin."""

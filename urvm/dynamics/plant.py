@@ -350,8 +350,8 @@ class System:
         model, data = self.model, self.data
         forces = self.body_forces(q, v, qdd)
         fext = self._fext
-        for j in range(model.njoints):
-            fext[j] = pin.Force(forces[j]) if j in forces else pin.Force.Zero()
+        for j, f in forces.items():
+            fext[j] = pin.Force(f)
         pin.rnea(model, data, q, v, qdd, fext)
         out = np.zeros((len(self.arms), 6))
         if not self.arms:
@@ -372,7 +372,7 @@ class System:
             f, m = -on_arm[:3], -on_arm[3:]
             p = model.frames[arm.mount_frame_id].placement.translation
             out[i, :3] = f
-            out[i, 3:] = m - np.cross(p, f)
+            out[i, 3:] = m - cross(p, f)
         return out
 
     # ----------------------------------------------------------------- energy, momentum

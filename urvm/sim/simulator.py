@@ -80,9 +80,11 @@ class _Integrator:
         out[:6] = np.linalg.solve(Jd[:6, :6], v[:6])
         return out
 
-    def step(self, q0, v0, x0, h):
+    def step(self, q0, v0, x0, h, a1=None):
+        """One step; ``a1`` is the acceleration at the start when the caller has it already."""
         integ = pin.integrate
-        a1 = self.accel(q0, v0, x0)
+        if a1 is None:
+            a1 = self.accel(q0, v0, x0)
         x1 = self.act_deriv(x0)
         K1 = v0
         d2 = 0.5 * h * K1
@@ -201,6 +203,7 @@ def simulate(
             tau[:6] += disturbance(t, q, v)
         tau[6:] = hold["tau"]
         qdd = system.forward_dynamics(q, v, tau)
+        start["a"] = qdd
         rec["t"][i], rec["q"][i], rec["v"][i] = t, q, v
         rec["tau_joint"][i] = hold["tau"]
         rec["wrench_cmd"][i] = hold["wrench_cmd"]
@@ -211,6 +214,7 @@ def simulate(
         if callback is not None:
             callback(t, q, v)
 
+    start = {"a": None}  # acceleration at the current state, when record() computed it
     wall0 = time.perf_counter()
     progress_every = max(1, n_steps // 100)
     i_rec = 0
@@ -232,7 +236,8 @@ def simulate(
             i_rec += 1
         if k == n_steps:
             break
-        q, v, x = integrator.step(q, v, x, dt)
+        q, v, x = integrator.step(q, v, x, dt, start["a"])
+        start["a"] = None
         _check_state(t + dt, q, v, nj)
         if progress is not None and k % progress_every == 0:
             progress(t, duration)
