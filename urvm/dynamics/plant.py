@@ -330,6 +330,28 @@ class System:
         M = np.triu(M) + np.triu(M, 1).T
         return M @ qdd + b
 
+    def forward_dynamics_prescribed(self, q, v, qdd_joints, wrench_B) -> tuple[np.ndarray, np.ndarray]:
+        """Vehicle response to a prescribed arm motion.
+
+        The arm joints follow ``qdd_joints``; the free vehicle obeys the vehicle rows of the
+        coupled equations of motion, added mass included:
+        ``M_vv nu_dot = wrench_B - b_v - M_va qdd_joints``.
+
+        Returns
+        -------
+        qdd : (nv,) array
+            ``[nu_dot, qdd_joints]``.
+        tau_joints : (nj,) array
+            The joint torques that the arm's own controller must apply for that motion, N m.
+        """
+        M, b = self._assemble(q, v)
+        M = np.triu(M) + np.triu(M, 1).T
+        qdd_joints = np.asarray(qdd_joints, dtype=float)
+        nu_dot = np.linalg.solve(M[:6, :6], wrench_B - b[:6] - M[:6, 6:] @ qdd_joints)
+        qdd = np.concatenate([nu_dot, qdd_joints])
+        tau_joints = M[6:] @ qdd + b[6:]
+        return qdd, tau_joints
+
     # ----------------------------------------------------------------- coupling
     def body_forces(self, q, v, qdd) -> dict[int, np.ndarray]:
         """Hydrodynamic force on every hydro body (LOCAL), the added mass of the full acceleration included."""

@@ -80,24 +80,24 @@ class _Integrator:
         out[:6] = np.linalg.solve(Jd[:6, :6], v[:6])
         return out
 
-    def step(self, q0, v0, x0, h, a1=None):
-        """One step; ``a1`` is the acceleration at the start when the caller has it already."""
+    def step(self, q0, v0, x0, h, t0=0.0, a1=None):
+        """One step from time ``t0``; ``a1`` is the acceleration at the start when the caller has it already."""
         integ = pin.integrate
         if a1 is None:
-            a1 = self.accel(q0, v0, x0)
+            a1 = self.accel(q0, v0, x0, t0)
         x1 = self.act_deriv(x0)
         K1 = v0
         d2 = 0.5 * h * K1
         q2, v2, x2 = integ(self.model, q0, d2), v0 + 0.5 * h * a1, x0 + 0.5 * h * x1
-        a2, xd2 = self.accel(q2, v2, x2), self.act_deriv(x2)
+        a2, xd2 = self.accel(q2, v2, x2, t0 + 0.5 * h), self.act_deriv(x2)
         K2 = self._tangent(q0, d2, v2)
         d3 = 0.5 * h * K2
         q3, v3, x3 = integ(self.model, q0, d3), v0 + 0.5 * h * a2, x0 + 0.5 * h * xd2
-        a3, xd3 = self.accel(q3, v3, x3), self.act_deriv(x3)
+        a3, xd3 = self.accel(q3, v3, x3, t0 + 0.5 * h), self.act_deriv(x3)
         K3 = self._tangent(q0, d3, v3)
         d4 = h * K3
         q4, v4, x4 = integ(self.model, q0, d4), v0 + h * a3, x0 + h * xd3
-        a4, xd4 = self.accel(q4, v4, x4), self.act_deriv(x4)
+        a4, xd4 = self.accel(q4, v4, x4, t0 + h), self.act_deriv(x4)
         K4 = self._tangent(q0, d4, v4)
         q = integ(self.model, q0, h / 6.0 * (K1 + 2 * K2 + 2 * K3 + K4))
         v = v0 + h / 6.0 * (a1 + 2 * a2 + 2 * a3 + a4)
@@ -121,6 +121,7 @@ def simulate(
     joint_torque=None,
     wrench_cmd=None,
     disturbance=None,
+    joint_motion=None,
     q0=None,
     v0=None,
     record_every: int = 1,
@@ -148,6 +149,11 @@ def simulate(
         Open-loop body-wrench command when there is no controller.
     disturbance : callable ``(t, q, v) -> (6,)``, optional
         An extra body wrench on the vehicle (e.g. a tether), body frame about the body origin.
+    joint_motion : callable ``t -> (q_j, qd_j, qdd_j)``, optional
+        Prescribed arm motion (e.g. a logged trajectory): the joints follow it exactly and the
+        free vehicle responds through the coupled dynamics
+        (:meth:`System.forward_dynamics_prescribed`); ``joint_torque`` is then ignored and the
+        torques the motion needs are recorded in ``tau_joint``.
     q0, v0 : arrays, optional
         Initial state (default: neutral configuration, at rest).
     record_every : int
@@ -175,21 +181,25 @@ def simulate(
             raise SimulationError(f"the controller period {controller.dt} s is not a multiple of the integration step {dt} s")
         controller.reset()
 
-    hold = {"command": actuator.command(np.zeros(6)), "wrench_cmd": np.zeros(6), "tau": tau_fn(0.0)}
+    hold = {"command": actuator.command(np.zeros(6)), "wrench_cmd": np.zeros(6), "tau": tau_fn(0.0), "tau_needed": np.zeros(nj)}
     tau = np.zeros(nv)
 
-    def accel(qs, vs, xs):
+    def accel(qs, vs, xs, ts):
         tau[:6] = actuator.wrench(xs)
         if disturbance is not None:
-            tau[:6] += disturbance(t_now[0], qs, vs)
-        tau[6:] = hold["tau"]
+            tau[:6] += disturbance(ts, qs, vs)
+        if joint_motion is not None:
+            qj, qdj, qddj = joint_motion(ts)
+            qs[7:], vs[6:] = qj, qdj
+            qdd, hold["tau_needed"] = system.forward_dynamics_prescribed(qs, vs, qddj, tau[:6])
+            return qdd
+        tau[6:] = tau_fn(ts)  # evaluated at the stage time: a smooth torque keeps 4th order
         return system.forward_dynamics(qs, vs, tau)
 
     def act_deriv(xs):
         return actuator.derivative(xs, hold["command"])
 
     integrator = _Integrator(system, accel, act_deriv)
-    t_now = [0.0]
     n_rec = n_steps // record_every + 1
     rec = {
         "t": np.zeros(n_rec), "q": np.zeros((n_rec, system.nq)), "v": np.zeros((n_rec, nv)),
@@ -198,12 +208,10 @@ def simulate(
     }
 
     def record(i, t):
-        tau[:6] = actuator.wrench(x)
-        if disturbance is not None:
-            tau[:6] += disturbance(t, q, v)
-        tau[6:] = hold["tau"]
-        qdd = system.forward_dynamics(q, v, tau)
+        qdd = accel(q, v, x, t)
         start["a"] = qdd
+        if joint_motion is not None:
+            hold["tau"] = hold["tau_needed"]
         rec["t"][i], rec["q"][i], rec["v"][i] = t, q, v
         rec["tau_joint"][i] = hold["tau"]
         rec["wrench_cmd"][i] = hold["wrench_cmd"]
@@ -220,8 +228,11 @@ def simulate(
     i_rec = 0
     for k in range(n_steps + 1):
         t = k * dt
-        t_now[0] = t
-        hold["tau"] = np.asarray(tau_fn(t), dtype=float)
+        if joint_motion is None:
+            hold["tau"] = np.asarray(tau_fn(t), dtype=float)
+        else:
+            qj, qdj, _ = joint_motion(t)
+            q[7:], v[6:] = qj, qdj
         if k % ctrl_every == 0:
             if controller is not None:
                 w = np.asarray(controller.step(measure(t, q, v, hold["tau"])), dtype=float)
@@ -236,7 +247,7 @@ def simulate(
             i_rec += 1
         if k == n_steps:
             break
-        q, v, x = integrator.step(q, v, x, dt, start["a"])
+        q, v, x = integrator.step(q, v, x, dt, t, start["a"])
         start["a"] = None
         _check_state(t + dt, q, v, nj)
         if progress is not None and k % progress_every == 0:
