@@ -191,7 +191,7 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--controller", default="smc", help="none, smc, hinf, smc+hinf (with --scenario; suffix +ff for coupling feedforward)")
     sim.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scenario field (repeatable)")
     sim.add_argument("--duration", type=float, default=10.0, help="open loop: simulated time, s (default 10)")
-    sim.add_argument("--dt", type=float, default=0.02, help="open loop: integration step, s (default 0.02)")
+    sim.add_argument("--dt", type=float, default=0.05, help="open loop: integration step, s (default 0.05; RKMK4 error ~1e-6 m, see docs/benchmarks.md)")
     sim.add_argument("--torque", help="open loop: joint torques, N m, comma separated (default: zero)")
     sim.add_argument("--out", help="write run.npz and summary.json here")
     sim.add_argument("--json", action="store_true", help="print the summary as JSON on stdout")

@@ -114,6 +114,9 @@ class _HydroTable:
             K[rows, c0 + 48 : c0 + 51] = np.vstack([f * np.eye(3), f * skew(self.cob[k])])
         self.quad_idx = np.array([q[0] for q in quad], dtype=int)
         self.quad_X = np.array([q[1] for q in quad]).reshape(-1, 6, 6)
+        # Shortcuts of the hot path: element frames that are the joint frames, one per body in order.
+        self.quad_identity = bool(quad) and all(np.allclose(q[1], np.eye(6), atol=1e-15) for q in quad)
+        self.quad_in_order = np.array_equal(self.quad_idx, np.arange(n))
         for i, (k, X, Dq, Dl) in enumerate(quad):
             c0 = nf * n + 12 * i
             K[6 * k : 6 * k + 6, c0 : c0 + 6] -= dmp * opts.damping_scale * X.T @ Dq
@@ -139,7 +142,9 @@ class _HydroTable:
         n = len(self.joints)
         feats = np.concatenate([A, Vr, (Vr[:, :, None] * Vr[:, None, :]).reshape(n, 36), R[:, 2, :]], axis=1).ravel()
         if self.quad_idx.size:
-            nu_e = (self.quad_X @ Vr[self.quad_idx][:, :, None])[:, :, 0]
+            nu_e = Vr if self.quad_in_order else Vr[self.quad_idx]
+            if not self.quad_identity:
+                nu_e = (self.quad_X @ nu_e[:, :, None])[:, :, 0]
             quad = np.concatenate([np.abs(nu_e) * nu_e, nu_e[:, :1] * nu_e], axis=1).ravel()
             feats = np.concatenate([feats, quad])
         return (self.K @ feats).reshape(n, 6)

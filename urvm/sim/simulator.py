@@ -18,6 +18,7 @@ from typing import Callable
 
 import numpy as np
 import pinocchio as pin
+from scipy.linalg.lapack import dgesv
 
 from urvm.actuators.thrusters import WrenchActuator
 from urvm.control.base import Controller, Measurement
@@ -49,6 +50,8 @@ def _check_state(t, q, v, nj):
         bad = "q" if not np.all(np.isfinite(q)) else "v"
         idx = int(np.flatnonzero(~np.isfinite(q if bad == "q" else v))[0])
         raise SimulationError(f"simulation diverged at t = {t:.4f} s: {bad}[{idx}] is not finite", time=t, state=(q, v))
+    if max(abs(v).max(), abs(q[:3]).max() / 100.0) < MAX_LINEAR_SPEED / 2:
+        return  # far inside every bound (the cheap test of the hot path)
     checks = (
         (np.linalg.norm(v[:3]), MAX_LINEAR_SPEED, "vehicle linear speed", "m/s"),
         (np.linalg.norm(v[3:6]), MAX_ANGULAR_SPEED, "vehicle angular speed", "rad/s"),
@@ -77,7 +80,7 @@ class _Integrator:
         """``δ'`` from the velocity at ``q0 ⊕ δ``: solve ``dIntegrate(q0, δ) δ' = v``."""
         Jd = pin.dIntegrate(self.model, q0, delta, ARG1)
         out = v.copy()
-        out[:6] = np.linalg.solve(Jd[:6, :6], v[:6])
+        out[:6] = dgesv(Jd[:6, :6], v[:6])[2]
         return out
 
     def step(self, q0, v0, x0, h, t0=0.0, a1=None):

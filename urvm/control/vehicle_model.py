@@ -1,0 +1,298 @@
+"""The controller's model of the vehicle: Fossen's six-DOF equation with the arm frozen.
+
+    M nu_dot + C(nu) nu + D(nu) nu + g(eta) = tau          (Fossen 2011, Eq. 7.190;
+                                                            the paper's Eq. 1)
+
+``M``, ``C``, ``D`` and ``g`` are those of the *whole* system (vehicle plus arms) with every
+arm joint locked at one configuration, as a single rigid body moving with the vehicle: the
+composite inertia is the vehicle block of the full mass matrix (rigid plus added mass of
+every link), the damping sums every link's damping mapped to the vehicle's twist, and the
+restoring wrench is the total weight at the composite centre of mass and the total buoyancy
+at the composite centre of buoyancy. What the arm does beyond that frozen picture (its
+motion, the pilot's torques) is the disturbance the controllers reject. ``docs/controllers.md``
+explains the choice.
+
+The model is built from a :class:`~urvm.dynamics.plant.System` scaled by
+:meth:`~urvm.dynamics.plant.System.scaled` (the controller's imperfect knowledge of added
+mass and damping); it copies what it needs into plain arrays and never touches the plant's
+Pinocchio workspace again. Every per-step method is a handful of small NumPy operations on
+precomputed constant arrays (no loop over bodies).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from urvm.errors import ControllerError
+from urvm.model.build import GRAVITY
+
+LOCAL = pin.ReferenceFrame.LOCAL
+
+__all__ = ["VehicleModel", "rotation_from_quaternion", "euler_rate_matrix", "restoring_stiffness"]
+
+
+def rotation_from_quaternion(quat_xyzw: np.ndarray) -> np.ndarray:
+    """``R_NB`` of a unit quaternion (x, y, z, w) (Fossen 2011, Eq. 2.72)."""
+    x, y, z, w = quat_xyzw
+    xx, yy, zz = x * x, y * y, z * z
+    xy, xz, yz, wx, wy, wz = x * y, x * z, y * z, w * x, w * y, w * z
+    return np.array(
+        [
+            [1 - 2 * (yy + zz), 2 * (xy - wz), 2 * (xz + wy)],
+            [2 * (xy + wz), 1 - 2 * (xx + zz), 2 * (yz - wx)],
+            [2 * (xz - wy), 2 * (yz + wx), 1 - 2 * (xx + yy)],
+        ]
+    )
+
+
+def euler_rate_matrix(phi: float, theta: float) -> np.ndarray:
+    """``T(Theta)`` with ``d/dt [phi theta psi] = T omega_B`` (ZYX angles, Fossen 2011, Eq. 2.41)."""
+    sp, cp = np.sin(phi), np.cos(phi)
+    ct, tt = np.cos(theta), np.tan(theta)
+    return np.array([[1.0, sp * tt, cp * tt], [0.0, cp, -sp], [0.0, sp / ct, cp / ct]])
+
+
+def restoring_stiffness(net_weight: float, first_moment: np.ndarray) -> np.ndarray:
+    """Jacobian ``K = dg/deta`` of the restoring term at ``eta = 0`` (6 x 6).
+
+    With ``g(eta) = -[F e_z; m x e_z]``, ``e_z = R_NB^T [0 0 1] = [-s(theta), c(theta) s(phi),
+    c(theta) c(phi)]`` (Fossen 2011, Eq. 4.5-4.6), ``F`` the net weight (weight minus buoyancy,
+    N) and ``m = g (W r_g - B r_b)`` the first moment (N m): only the roll and pitch columns
+    are non-zero, ``d e_z/d phi = [0 1 0]`` and ``d e_z/d theta = [-1 0 0]``.
+    """
+    m = np.asarray(first_moment, dtype=float)
+    K = np.zeros((6, 6))
+    for col, de in ((3, np.array([0.0, 1.0, 0.0])), (4, np.array([-1.0, 0.0, 0.0]))):
+        K[:3, col] = -net_weight * de
+        K[3:, col] = -np.cross(m, de)
+    return K
+
+
+@dataclass(frozen=True, eq=False)
+class VehicleModel:
+    """A controller's model of the vehicle with its arms frozen (constant arrays only).
+
+    Build it with :meth:`from_system`. Units: kg, kg m, kg m^2 (inertia); N s/m, N m s/rad
+    (linear damping); N s^2/m^2 ... (quadratic damping); N, N m (wrenches). Every 6-vector is
+    linear first, in the body frame B, about B's origin (docs/conventions.md).
+
+    Attributes
+    ----------
+    M : (6, 6) array
+        Inertia with added mass, ``M_RB + M_A`` of the frozen system.
+    M_A : (6, 6) array
+        The added-mass part of ``M``.
+    M_inv : (6, 6) array
+    D_lin : (6, 6) array
+        Linear damping (positive semi-definite).
+    net_weight : float
+        Weight minus buoyancy of the whole system, N (negative: it floats).
+    first_moment : (3,) array
+        ``g (sum m_i r_g,i - sum rho V_i r_b,i)``, N m: the restoring moment is ``-m x e_z``.
+    arm_config : (n_joints,) array
+        The arm joint positions the model is frozen at.
+    added_mass_error, damping_error : float
+        Relative error the model was built with (``system.scaled(1 + error)``); the sliding
+        mode controller uses them as its uncertainty bound unless told otherwise.
+    system : System
+        The scaled System the model was made from (its own Pinocchio workspace; for the
+        coupling feedforward). Not used on the per-step path.
+    """
+
+    M: np.ndarray
+    M_A: np.ndarray
+    M_inv: np.ndarray
+    D_lin: np.ndarray
+    net_weight: float
+    first_moment: np.ndarray
+    arm_config: np.ndarray
+    added_mass_error: float
+    damping_error: float
+    # Quadratic and forward-speed damping: nu_e = A nu (stacked element twists, 6 n_e x 6).
+    A_quad: np.ndarray
+    Dq_blocks: np.ndarray  # (n_e, 6, 6) quadratic damping of each element, element frame
+    Dq_flat: np.ndarray  # block-diagonal (6 n_e, 6 n_e)
+    Dlfs_flat: np.ndarray  # block-diagonal forward-speed damping (6 n_e, 6 n_e)
+    lfs_select: np.ndarray  # (6 n_e,) the surge component u_e of its own element, per row
+    has_lfs: bool
+    system: object = None
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def from_system(
+        cls,
+        system,
+        added_mass_error: float = 0.2,
+        damping_error: float = 0.2,
+        arm_config=None,
+    ) -> "VehicleModel":
+        """The controller's model of ``system``: added mass and damping off by the given errors.
+
+        Parameters
+        ----------
+        system : System
+            The plant's System. The model is built from ``system.scaled(added_mass=1 +
+            added_mass_error, damping=1 + damping_error)``, a new System that shares no
+            mutable state with ``system``. A uniform current of ``system`` is not known to
+            the controller (the model has none).
+        added_mass_error, damping_error : float
+            Relative error of the model's added mass and damping (0.2: 20 % too large, the
+            paper's section 4.1). Must be greater than -1.
+        arm_config : (n_joints,) array, optional
+            Arm joint positions at which the arms are frozen (default: all zero, the paper's
+            initial configuration), rad or m.
+
+        Examples
+        --------
+        >>> import urvm
+        >>> from urvm.control.vehicle_model import VehicleModel
+        >>> model = VehicleModel.from_system(urvm.load_system("workclass-rov"), 0.0, 0.0)
+        >>> round(float(model.M[0, 0]), 2)   # 1862.87 kg + 779.79 kg of added mass
+        2642.66
+        """
+        for name, err in (("added_mass_error", added_mass_error), ("damping_error", damping_error)):
+            if not np.isfinite(err) or err <= -1.0:
+                raise ControllerError(f"{name} must be a finite number greater than -1, got {err}")
+        msys = system.scaled(added_mass=1.0 + added_mass_error, damping=1.0 + damping_error)
+        if any(msys.options.current_N):
+            msys = msys.with_options(current_N=(0.0, 0.0, 0.0))
+        nj = msys.n_joints
+        q0 = msys.neutral()
+        if arm_config is not None:
+            arm_config = np.asarray(arm_config, dtype=float)
+            if arm_config.shape != (nj,):
+                raise ControllerError(f"arm_config must have {nj} values, got shape {arm_config.shape}")
+            # Joint configurations of revolute joints are (cos, sin) pairs in some models; the
+            # shipped arms use 1-DOF revolute joints whose q is the angle.
+            if msys.nq != 7 + nj:
+                raise ControllerError("arm_config needs arm joints with one configuration variable each")
+            q0[7:] = arm_config
+        else:
+            arm_config = np.zeros(nj)
+        M = msys.mass_matrix(q0)[:6, :6]
+        M_rigid = msys.with_options(added_mass=False).mass_matrix(q0)[:6, :6]
+        M = 0.5 * (M + M.T)
+        M_A = 0.5 * ((M - M_rigid) + (M - M_rigid).T)
+
+        model = msys.model
+        data = model.createData()
+        pin.computeJointJacobians(model, data, q0)
+        pin.updateFramePlacements(model, data)
+        opts = msys.options
+        dmp = float(opts.damping) * opts.damping_scale
+        D_lin = np.zeros((6, 6))
+        A_rows, Dq_list, Dlfs_list = [], [], []
+        weight = 0.0
+        buoy = 0.0
+        moment = np.zeros(3)  # sum m r_g - sum rho V r_b (kg m), body frame
+        if opts.gravity:
+            com = pin.centerOfMass(model, data, q0)
+            weight = float(sum(model.inertias[j].mass for j in range(1, model.njoints)))
+            moment += weight * np.asarray(com)
+        for e in msys.system_model.elements:
+            J = pin.getJointJacobian(model, data, e.joint, LOCAL)[:, :6]
+            A_e = e.X_ej @ J
+            D_lin += dmp * A_e.T @ e.linear_damping @ A_e
+            if np.any(e.quadratic_damping) or np.any(e.linear_damping_forward_speed):
+                A_rows.append(A_e)
+                Dq_list.append(dmp * np.asarray(e.quadratic_damping, dtype=float))
+                Dlfs_list.append(dmp * np.asarray(e.linear_damping_forward_speed, dtype=float))
+            if opts.buoyancy:
+                buoy += e.buoyancy_mass
+                moment -= e.buoyancy_mass * data.oMi[e.joint].act(np.asarray(e.cob_j, dtype=float))
+        n_e = len(A_rows)
+        A_quad = np.vstack(A_rows) if n_e else np.zeros((0, 6))
+        Dq_blocks = np.array(Dq_list).reshape(n_e, 6, 6)
+        Dlfs_blocks = np.array(Dlfs_list).reshape(n_e, 6, 6)
+        from scipy.linalg import block_diag
+
+        Dq_flat = block_diag(*Dq_blocks) if n_e else np.zeros((0, 0))
+        Dlfs_flat = block_diag(*Dlfs_blocks) if n_e else np.zeros((0, 0))
+        lfs_select = np.repeat(np.arange(n_e) * 6, 6)
+        try:
+            M_inv = np.linalg.inv(M)
+            np.linalg.cholesky(M)
+        except np.linalg.LinAlgError:
+            raise ControllerError("the model's inertia matrix is not positive definite") from None
+        return cls(
+            M=M, M_A=M_A, M_inv=M_inv, D_lin=0.5 * (D_lin + D_lin.T),
+            net_weight=(weight - buoy) * GRAVITY, first_moment=GRAVITY * moment, arm_config=arm_config.copy(),
+            added_mass_error=float(added_mass_error), damping_error=float(damping_error),
+            A_quad=A_quad, Dq_blocks=Dq_blocks, Dq_flat=Dq_flat, Dlfs_flat=Dlfs_flat, lfs_select=lfs_select,
+            has_lfs=bool(np.any(Dlfs_flat)), system=msys,
+        )
+
+    # ------------------------------------------------------------------ per-step terms
+    def restoring(self, R_NB: np.ndarray) -> np.ndarray:
+        """``g(eta)``: minus the restoring wrench of weight and buoyancy, N and N m (Fossen Eq. 4.6)."""
+        e_z = R_NB[2]  # the world's z axis in body axes (third row of R_NB)
+        m = self.first_moment
+        return -np.array(
+            [
+                self.net_weight * e_z[0],
+                self.net_weight * e_z[1],
+                self.net_weight * e_z[2],
+                m[1] * e_z[2] - m[2] * e_z[1],
+                m[2] * e_z[0] - m[0] * e_z[2],
+                m[0] * e_z[1] - m[1] * e_z[0],
+            ]
+        )
+
+    def coriolis_times(self, nu: np.ndarray, r: np.ndarray, M: np.ndarray | None = None) -> np.ndarray:
+        """``C(nu) r`` with the skew-symmetric Kirchhoff parametrization of ``M`` (Fossen Eq. 6.43)::
+
+            C(nu) = [[0, -S(a1)], [-S(a1), -S(a2)]],  [a1; a2] = M nu
+
+        ``s^T C(nu) s = 0`` for every ``s`` (used by the sliding-mode proof).
+        """
+        a = (self.M if M is None else M) @ nu
+        a1, a2, r1, r2 = a[:3], a[3:], r[:3], r[3:]
+        # -a1 x r2 ; -a1 x r1 - a2 x r2
+        return -np.concatenate([_cross3(a1, r2), _cross3(a1, r1) + _cross3(a2, r2)])
+
+    def element_twists(self, nu: np.ndarray) -> np.ndarray:
+        """Stacked twists of the elements with quadratic damping, ``A nu`` (6 n_e,)."""
+        return self.A_quad @ nu
+
+    def damping_times(self, nu: np.ndarray, r: np.ndarray, nu_e: np.ndarray | None = None) -> np.ndarray:
+        """``D(nu) r = [D_lin + sum_e A_e^T (D_q,e diag|A_e nu| + u_e D_lfs,e) A_e] r``.
+
+        ``D(nu) nu`` is the damping force of the plant (Fossen 2011, Eq. 6.59-6.61 in UUV
+        Simulator's form); ``D(nu) r`` is the regressor form of Antonelli's control law.
+        """
+        out = self.D_lin @ r
+        if self.A_quad.shape[0]:
+            if nu_e is None:
+                nu_e = self.A_quad @ nu
+            r_e = self.A_quad @ r
+            w = self.Dq_flat @ (np.abs(nu_e) * r_e)
+            if self.has_lfs:
+                w = w + nu_e[self.lfs_select] * (self.Dlfs_flat @ r_e)
+            out = out + self.A_quad.T @ w
+        return out
+
+    def damping_matrix(self, nu: np.ndarray) -> np.ndarray:
+        """``D(nu)`` as a 6 x 6 matrix (for analysis; the control step uses :meth:`damping_times`)."""
+        return np.column_stack([self.damping_times(nu, e) for e in np.eye(6)])
+
+    def acceleration(self, R_NB: np.ndarray, nu: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """``nu_dot`` of the model: ``M^-1 (tau - C(nu) nu - D(nu) nu - g(eta))``."""
+        return self.M_inv @ (tau - self.coriolis_times(nu, nu) - self.damping_times(nu, nu) - self.restoring(R_NB))
+
+    # ------------------------------------------------------------------ linearization data
+    @property
+    def trim(self) -> np.ndarray:
+        """``g(0)``: the wrench that holds the vehicle level at rest (the hover operating point)."""
+        return self.restoring(np.eye(3))
+
+    @property
+    def K_restoring(self) -> np.ndarray:
+        """Restoring stiffness ``dg/deta`` at ``eta = 0`` (:func:`restoring_stiffness`)."""
+        return restoring_stiffness(self.net_weight, self.first_moment)
+
+
+def _cross3(a, b):
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])

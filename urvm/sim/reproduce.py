@@ -1,0 +1,397 @@
+"""Reproduce the paper's section 4: every run of a scenario, metrics, figures and a report.
+
+``reproduce(out_dir)`` runs each controller of the ``paper`` scenario (no control, SMC,
+H-infinity, SMC + H-infinity, and each with the coupling feedforward), and writes::
+
+    out_dir/
+      summary.json          metrics, improvements, rankings, the paper's values (docs/results.md)
+      report.md             our figures and numbers next to the paper's
+      runs/<run>.npz        one time series per run (urvm.sim.result.Result.load)
+      runs/<run>.json       that run's metrics
+      fig4_junction_wrench.png ... fig10_error_norms.png
+      replays/<run>.html    optional meshcat replays (``replay=``)
+
+Every number in ``summary.json`` and ``report.md`` is computed from the runs; the paper's
+values are quoted beside them and never used in a computation. Runs go to two worker
+processes by default; each run is computed by the same code from the same scenario in either
+case, so the arrays are identical to a serial run.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import multiprocessing as mp
+import os
+import platform
+import queue as queue_mod
+import time
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from pathlib import Path
+
+import urvm
+from urvm.errors import ScenarioError
+from urvm.sim.metrics import compare_runs
+from urvm.sim.result import Result
+from urvm.sim.run import Progress, build_plant, run_scenario
+from urvm.sim.scenario import Scenario, load_scenario, scenario_to_dict
+
+__all__ = ["PAPER", "SUMMARY_SCHEMA", "reproduce", "render_report"]
+
+#: Identifier of the summary.json layout (docs/results.md).
+SUMMARY_SCHEMA = "urvm.reproduce/1"
+
+#: What Soylu, Buckham & Podhorodeski report (sections 4.3 and 4.4). Quoted, never computed with.
+PAPER = {
+    "source": "Soylu, Buckham & Podhorodeski, sections 4.3-4.4",
+    "hinf": {"gamma": 0.2955, "order": 17},
+    "improvements": {
+        "smc": {"position_pct": 35.0, "orientation_pct": 47.0},
+        "hinf": {"position_pct": 49.0, "orientation_pct": 49.0},
+    },
+    "claims": {
+        "combined_best": "the combined H-infinity-sliding-mode controller outperforms the other two (Fig. 10)",
+        "smc_better_than_hinf": "the sliding-mode controller gives slightly better performance than H-infinity (Fig. 7)",
+    },
+}
+
+_PAPER_FIGURES = {
+    "fig4": "Figure 4: Forces and moments occur at the connection point due to the manipulator motion.",
+    "fig5": "Figure 5: The compensation forces and moments.",
+    "fig6": "Figure 6: the URV's translational motion along X, Y and Z axis with respect to the earth reference "
+            "frame with the sliding mode controller off and on, respectively.",
+    "fig7": "Figure 7: Position and orientation error of the URV due to the manipulator disturbance forces and moments "
+            "(H-infinity controller).",
+    "fig9": "Figure 9: Position and orientation error of the URV ... for the combined H-infinity-sliding-mode controller.",
+    "fig10": "Figure 10: Euclidean norm of position and orientation error for each controller.",
+}
+
+
+# ------------------------------------------------------------------------------ workers
+_QUEUE = None
+
+
+def _init_worker(q) -> None:
+    global _QUEUE
+    _QUEUE = q
+
+
+def _worker_progress(what, done, total):
+    if _QUEUE is not None:
+        _QUEUE.put((what, done, total))
+
+
+def _run_one(scenario: Scenario, name: str, out_dir: str, make_controller, relay: bool):
+    """One run in a worker (or in this process): writes runs/<name>.npz, returns its metrics."""
+    _, metrics = run_scenario(scenario, name, out_dir=out_dir, progress=_worker_progress if relay else None,
+                              make_controller=make_controller)
+    return name, metrics
+
+
+def _execute(scenario, names, out_dir, progress, make_controller, workers):
+    metrics = {}
+    if workers <= 1 or len(names) <= 1:
+        for name in names:
+            _, m = run_scenario(scenario, name, out_dir=out_dir, progress=progress, make_controller=make_controller)
+            metrics[name] = m
+        return metrics
+    ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else mp.get_context()
+    q = ctx.Queue()
+    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init_worker, initargs=(q,)) as pool:
+        pending = {pool.submit(_run_one, scenario, n, str(out_dir), make_controller, progress is not None) for n in names}
+        while pending:
+            done, pending = wait(pending, timeout=0.1, return_when=FIRST_COMPLETED)
+            _drain(q, progress)
+            for fut in done:
+                name, m = fut.result()  # a worker's exception is raised here
+                metrics[name] = m
+        _drain(q, progress)
+    return {n: metrics[n] for n in names}
+
+
+def _drain(q, progress):
+    while True:
+        try:
+            item = q.get_nowait()
+        except (queue_mod.Empty, OSError, ValueError):
+            return
+        if progress is not None:
+            progress(*item)
+
+
+# ------------------------------------------------------------------------------ machine
+def machine_description() -> dict:
+    """CPU model, core count, OS and Python/NumPy versions (printed beside timings)."""
+    import numpy as np
+
+    cpu = platform.processor() or ""
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    return {"cpu": cpu, "cores": os.cpu_count(), "os": platform.platform(), "python": platform.python_version(),
+            "numpy": np.__version__}
+
+
+# ------------------------------------------------------------------------------ main entry
+def reproduce(out_dir, *, duration: float | None = None, progress: Progress | None = None, replay=None,
+              scenario="paper", overrides=(), workers: int = 2, make_controller=None) -> dict:
+    """Run every controller of a scenario and write summary, figures and report to ``out_dir``.
+
+    Parameters
+    ----------
+    out_dir : path
+        Output folder (created; files in it are overwritten).
+    duration : float, optional
+        Simulated time of each run instead of the scenario's (s), e.g. 3 for a smoke test.
+    progress : callable ``(what, done, total)``, optional
+        ``what`` is a run name (``done``/``total`` simulated seconds) or a stage
+        (``"figures"``, ``"report"``, ``"replay <run>"``; ``done``/``total`` 0 or 1).
+    replay : None, bool, str or sequence of str
+        Also write meshcat HTML replays to ``replays/<run>.html``: ``True`` for the
+        scenario's ``reference_controller``, or the names of the runs. ``None``/``False``: none.
+    scenario : str, Path or Scenario
+        The scenario (default the shipped ``paper``).
+    overrides : sequence of str
+        ``key=value`` scenario overrides (``load_scenario``).
+    workers : int
+        Worker processes for the runs (1: serial in this process).
+    make_controller : callable, optional
+        Controller factory with the registry's signature (default the registry).
+
+    Returns
+    -------
+    dict
+        The content of ``summary.json`` (schema ``urvm.reproduce/1``, docs/results.md).
+    """
+    wall0 = time.perf_counter()
+    sc = load_scenario(scenario, list(overrides))
+    if duration is not None:
+        sc = sc.with_changes(duration=float(duration))
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    names = list(sc.controllers)
+    replays = _replay_names(replay, sc)
+
+    metrics = _execute(sc, names, out, progress, make_controller, workers)
+    results = {n: Result.load(out / "runs" / f"{n}.npz") for n in names}
+
+    if progress is not None:
+        progress("figures", 0.0, 1.0)
+    from urvm.viz.figures import write_figures  # matplotlib only when figures are drawn
+
+    figures = write_figures(results, out)
+    if progress is not None:
+        progress("figures", 1.0, 1.0)
+
+    comparison = compare_runs(metrics, sc.reference_controller)
+    hinf = _hinf_summary(results)
+    replay_files = {}
+    if replays:
+        from urvm.viz import record_replay  # meshcat sits behind urvm.viz
+
+        system = build_plant(sc)
+        for name in replays:
+            if progress is not None:
+                progress(f"replay {name}", 0.0, 1.0)
+            path = out / "replays" / f"{name}.html"
+            record_replay(system, results[name], path, title=f"{sc.name}: {name}")
+            replay_files[name] = str(path.relative_to(out))
+            if progress is not None:
+                progress(f"replay {name}", 1.0, 1.0)
+
+    summary = {
+        "schema": SUMMARY_SCHEMA,
+        "urvm_version": urvm.__version__,
+        "scenario": scenario_to_dict(sc),
+        "runs": {
+            n: {
+                "controller": results[n].meta.get("controller_name"),
+                "feedforward": bool(results[n].meta.get("feedforward")),
+                "file": f"runs/{n}.npz",
+                "metrics_file": f"runs/{n}.json",
+                "sim_wall_time_s": results[n].meta.get("wall_time_s"),
+                "controller_build_time_s": results[n].meta.get("controller_build_time_s"),
+                "real_time_factor": _finite(results[n].meta.get("real_time_factor")),
+                "metrics": metrics[n],
+            }
+            for n in names
+        },
+        "hinf": hinf,
+        "comparison": comparison,
+        "agreement": _agreement(comparison, metrics, sc.reference_controller),
+        "paper": PAPER,
+        "figures": figures,
+        "replays": replay_files,
+        "machine": machine_description(),
+        "workers": int(workers),
+    }
+    if progress is not None:
+        progress("report", 0.0, 1.0)
+    summary["wall_time_s"] = time.perf_counter() - wall0
+    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=_jsonable) + "\n")
+    (out / "report.md").write_text(render_report(summary))
+    if progress is not None:
+        progress("report", 1.0, 1.0)
+    return summary
+
+
+def _jsonable(x):
+    if isinstance(x, Path):
+        return str(x)
+    if hasattr(x, "item"):
+        return x.item()
+    if isinstance(x, complex):
+        return [x.real, x.imag]
+    raise TypeError(f"not JSON serializable: {type(x)}")
+
+
+def _finite(x):
+    return x if isinstance(x, (int, float)) and math.isfinite(x) else None
+
+
+def _replay_names(replay, sc: Scenario) -> list[str]:
+    if replay is None or replay is False:
+        return []
+    if replay is True:
+        names = [sc.reference_controller]
+    elif isinstance(replay, str):
+        names = [replay]
+    else:
+        names = list(replay)
+    unknown = [n for n in names if n not in sc.controllers]
+    if unknown:
+        raise ScenarioError(f"replay: no run named {unknown}; runs: {', '.join(sc.controllers)}")
+    return names
+
+
+def _hinf_summary(results: dict) -> dict:
+    """gamma and order from the runs that have an H-infinity part (first one that reports them)."""
+    for name, r in results.items():
+        info = r.meta.get("hinf")
+        if info and (info.get("gamma") is not None or info.get("order") is not None):
+            return {**info, "from_run": name}
+    return {"gamma": None, "order": None, "from_run": None}
+
+
+def _agreement(comparison: dict, metrics: dict, reference: str) -> dict:
+    """Whether the paper's qualitative claims hold in our runs (``None``: the runs are missing)."""
+    out = {}
+    best = comparison.get("best", {})
+    base_runs = [n for n in ("smc", "hinf", "smc+hinf") if n in metrics]
+    if "smc+hinf" in metrics and len(base_runs) > 1:
+        for w in ("position", "orientation"):
+            ranked = [n for n in comparison["ranking"][w] if n in base_runs]
+            out[f"combined_best_{w}"] = ranked[0] == "smc+hinf"
+    if "smc" in metrics and "hinf" in metrics:
+        for w, unit in (("position", "m"), ("orientation", "rad")):
+            out[f"smc_better_than_hinf_{w}"] = (
+                metrics["smc"][f"{w}_error"][f"area_{unit}_s"] < metrics["hinf"][f"{w}_error"][f"area_{unit}_s"]
+            )
+    out["best_overall"] = best
+    return out
+
+
+# ------------------------------------------------------------------------------ report
+def _fmt(x, spec=".3g", na="n/a"):
+    if x is None:
+        return na
+    if isinstance(x, bool):
+        return "yes" if x else "no"
+    if isinstance(x, (int, float)):
+        return format(x, spec)
+    return str(x)
+
+
+def render_report(summary: dict) -> str:
+    """``report.md`` from a summary: our numbers and figures next to the paper's."""
+    sc = summary["scenario"]
+    runs = summary["runs"]
+    comp = summary["comparison"]
+    paper = summary["paper"]
+    hinf = summary["hinf"]
+    ref = comp.get("reference") or sc.get("reference_controller")
+    lines = [
+        f"# Reproduction of Soylu, Buckham & Podhorodeski, section 4 — scenario `{sc['name']}`",
+        "",
+        f"{sc.get('description', '')}",
+        "",
+        f"Simulated {sc['duration']:g} s per run (dt {sc['dt']:g} s, control period {sc['control_dt']:g} s), "
+        f"model error: added mass {sc['model_error']['added_mass']:+.0%}, drag {sc['model_error']['damping']:+.0%}; "
+        f"urvm {summary['urvm_version']}; total wall time {summary.get('wall_time_s', 0):.1f} s with "
+        f"{summary['workers']} worker(s) on {summary['machine']['cpu']} ({summary['machine']['cores']} cores).",
+        "",
+        "Every urvm number below is computed from the runs in `runs/`; the paper's column is quoted from its text.",
+        "",
+        "## The paper's numbers and ours",
+        "",
+        "| quantity | paper | urvm |",
+        "| --- | --- | --- |",
+        f"| H∞ performance level γ | {paper['hinf']['gamma']} | {_fmt(hinf.get('gamma'), '.4g')} |",
+        f"| H∞ controller order | {paper['hinf']['order']} | {_fmt(hinf.get('order'), 'd')} |",
+    ]
+    for other in ("smc", "hinf"):
+        imp = comp["improvements"].get(other, {})
+        for w in ("position", "orientation"):
+            lines.append(
+                f"| improvement of {ref} over {other}, {w} error area | {paper['improvements'][other][f'{w}_pct']:.0f} % | "
+                f"{_fmt(imp.get(f'{w}_pct'), '.1f')} % |"
+            )
+    agree = summary["agreement"]
+    for w in ("position", "orientation"):
+        lines.append(f"| combined controller best ({w}) | yes | {_fmt(agree.get(f'combined_best_{w}'))} |")
+    for w in ("position", "orientation"):
+        lines.append(f"| SMC better than H∞ ({w}) | yes (\"slightly\") | {_fmt(agree.get(f'smc_better_than_hinf_{w}'))} |")
+    lines += [
+        "",
+        "Improvement = 100 (1 − area of the combined run / area of the other run), the areas being ∫‖e‖dt under "
+        "the curves of Fig. 10 (section 4.4).",
+        "",
+        "## Every run",
+        "",
+        "| run | ∫‖e_p‖dt [m·s] | peak ‖e_p‖ [m] | final ‖e_p‖ [m] | ∫‖e_o‖dt [rad·s] | peak ‖e_o‖ [deg] | "
+        "RMS ‖F_cmd‖ [N] | RMS ‖M_cmd‖ [N·m] | peak ‖F_cmd‖ [N] | peak ‖M_cmd‖ [N·m] |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for name, run in runs.items():
+        m = run["metrics"]
+        p, o, c = m["position_error"], m["orientation_error"], m["command"]
+        lines.append(
+            f"| {name} | {p['area_m_s']:.4g} | {p['peak_m']:.4g} | {p['final_m']:.4g} | {o['area_rad_s']:.4g} | "
+            f"{math.degrees(o['peak_rad']):.4g} | {c['force']['rms_N']:.4g} | {c['moment']['rms_Nm']:.4g} | "
+            f"{c['force']['peak_N']:.4g} | {c['moment']['peak_Nm']:.4g} |"
+        )
+    lines += ["", "Ranking by position error area (best first): " + ", ".join(comp["ranking"]["position"]),
+              "", "Ranking by orientation error area (best first): " + ", ".join(comp["ranking"]["orientation"]), ""]
+    if comp["improvements"]:
+        lines += [f"### Improvement of {ref} over each run", "", "| over | position [%] | orientation [%] |", "| --- | --- | --- |"]
+        for other, imp in comp["improvements"].items():
+            lines.append(f"| {other} | {_fmt(imp['position_pct'], '.1f')} | {_fmt(imp['orientation_pct'], '.1f')} |")
+        lines.append("")
+    if comp["feedforward"]:
+        lines += ["### What the coupling feedforward adds", "", "| controller | position [%] | orientation [%] |",
+                  "| --- | --- | --- |"]
+        for base, imp in comp["feedforward"].items():
+            lines.append(f"| {base} → {base}+ff | {_fmt(imp['position_pct'], '.1f')} | {_fmt(imp['orientation_pct'], '.1f')} |")
+        lines.append("")
+    first = next(iter(runs.values()))["metrics"]
+    if first.get("junction"):
+        lines += ["### Junction wrench (Fig. 4)", "", "| run | arm | RMS ‖F‖ [N] | peak ‖F‖ [N] | RMS ‖M‖ [N·m] | peak ‖M‖ [N·m] |",
+                  "| --- | --- | --- | --- | --- | --- |"]
+        for name, run in runs.items():
+            for arm, j in run["metrics"]["junction"].items():
+                lines.append(f"| {name} | {arm} | {j['force']['rms_N']:.4g} | {j['force']['peak_N']:.4g} | "
+                             f"{j['moment']['rms_Nm']:.4g} | {j['moment']['peak_Nm']:.4g} |")
+        lines.append("")
+    lines += ["## Figures", "",
+              "The paper's figures are not reproduced here (only its text is available); each of ours is shown under the "
+              "paper's caption.", ""]
+    for key, file in summary["figures"].items():
+        lines += [f"**Paper, {_PAPER_FIGURES.get(key, key)}**", "", f"![{key}]({file})", ""]
+    if summary.get("replays"):
+        lines += ["## Replays", ""] + [f"- [{n}]({f})" for n, f in summary["replays"].items()] + [""]
+    return "\n".join(lines)

@@ -1,0 +1,382 @@
+"""Run a :class:`~urvm.sim.scenario.Scenario` with one controller: ``run_scenario``.
+
+The scenario is turned into the simulator's inputs here and nowhere else:
+
+* the plant: ``load_system(scenario.system)`` with the scenario's current;
+* the controller's model: the same system *without* the current (a controller does not know
+  the water's motion), with added mass and drag scaled by ``1 + model_error``;
+* the actuator: the paper's body wrench at the centre of mass with a first-order lag, or the
+  system's thrusters;
+* the pilot's joint torques, the tether-like disturbance (seeded by ``random_seed``), the
+  initial state, and the station schedule (waypoints, through :class:`StationTracking`).
+
+Nothing here is random outside the scenario's seed and nothing is kept between runs, so two
+runs of one scenario give identical arrays.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+import pinocchio as pin
+
+import urvm
+from urvm.actuators.thrusters import ThrusterArray, WrenchActuator
+from urvm.control.base import Measurement
+from urvm.errors import ControllerError, ScenarioError
+from urvm.sim.metrics import run_metrics
+from urvm.sim.result import Result, quat_to_euler_zyx
+from urvm.sim.scenario import Scenario, parse_controller_name, scenario_to_dict
+from urvm.sim.simulator import simulate
+
+__all__ = [
+    "Progress",
+    "StationTracking",
+    "TetherDisturbance",
+    "build_actuator",
+    "build_controller",
+    "build_plant",
+    "controller_model",
+    "hinf_info",
+    "initial_state",
+    "run_scenario",
+]
+
+#: ``progress(what, done, total)``: ``what`` names the run (or stage), ``done``/``total`` in
+#: the same unit (simulated seconds for a run).
+Progress = Callable[[str, float, float], None]
+
+
+# ------------------------------------------------------------------------------ quaternions
+def _quat_mul(a, b):
+    """Hamilton product of quaternions stored (x, y, z, w)."""
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return np.array([
+        aw * bx + ax * bw + ay * bz - az * by,
+        aw * by - ax * bz + ay * bw + az * bx,
+        aw * bz + ax * by - ay * bx + az * bw,
+        aw * bw - ax * bx - ay * by - az * bz,
+    ])
+
+
+def _rotation(quat_xyzw) -> np.ndarray:
+    """``R_NB`` of a unit quaternion (x, y, z, w)."""
+    x, y, z, w = quat_xyzw
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+def _quat_from_euler(phi, theta, psi) -> np.ndarray:
+    """Quaternion (x, y, z, w) of ``R_NB = Rz(psi) Ry(theta) Rx(phi)`` (ZYX, Fossen 2011 Eq. 2.18)."""
+    return pin.Quaternion(pin.rpy.rpyToMatrix(phi, theta, psi)).coeffs().copy()
+
+
+# ------------------------------------------------------------------------------ station tracking
+class StationTracking:
+    """Holds a station schedule with any station-keeping controller (a composed controller).
+
+    The dynamics of a vehicle in a uniform gravity field do not change under a translation or
+    a rotation about the vertical. So holding the station ``eta_ref = [x y z 0 0 psi]`` is
+    holding the origin of a world frame ``S`` placed there: the wrapped controller gets the
+    measurement expressed in ``S`` (position ``R_z(psi)^T (p - p_ref)``, attitude
+    ``q_ref^-1 q_NB``; body velocities and joint states unchanged) and its body-wrench output
+    is passed on as is. Exact for x, y, z and yaw; roll and pitch stations are refused by the
+    scenario. (A water current, which the controller does not model anyway, is the one
+    thing that is not invariant.)
+
+    Parameters
+    ----------
+    controller : Controller
+        A station-keeping controller that regulates ``eta`` to zero.
+    reference : callable ``t -> (6,)``
+        The station at time ``t`` (m, rad).
+    """
+
+    def __init__(self, controller, reference: Callable[[float], np.ndarray]):
+        self.controller = controller
+        self.reference = reference
+        self.name = getattr(controller, "name", type(controller).__name__)
+
+    @property
+    def dt(self) -> float:
+        return self.controller.dt
+
+    def reset(self) -> None:
+        self.controller.reset()
+
+    def step(self, m: Measurement) -> np.ndarray:
+        ref = np.asarray(self.reference(m.t), dtype=float)
+        if not np.any(ref):
+            return self.controller.step(m)
+        psi = ref[5]
+        c, s = math.cos(psi), math.sin(psi)
+        Rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        q = np.array(m.q, dtype=float)
+        q[:3] = Rz.T @ (q[:3] - ref[:3])
+        q[3:7] = _quat_mul(np.array([0.0, 0.0, -math.sin(psi / 2), math.cos(psi / 2)]), q[3:7])
+        eta = np.concatenate([q[:3], quat_to_euler_zyx(q[3:7])])
+        return self.controller.step(Measurement(t=m.t, q=q, v=m.v, eta=eta, nu=m.nu, tau_joint=m.tau_joint))
+
+
+# ------------------------------------------------------------------------------ tether
+class TetherDisturbance:
+    """The scenario's tether-like wrench, ``(t, q, v) -> (6,)`` body wrench (B, about its origin).
+
+    Force in the NED world ``F_N = tension_N + gust(t) - stiffness * [dx, dy, 0]`` with
+    ``[dx dy dz] = p_A - anchor_N`` and ``p_A = p + R_NB attach_B`` the attachment point; the
+    body wrench is ``[R_NB^T F_N, attach_B x R_NB^T F_N]``. The gust is an Ornstein-Uhlenbeck
+    process (exact discretisation on a grid of ``gust_time_constant / 20``, at most 0.05 s,
+    linear interpolation between), drawn once from ``numpy.random.default_rng(seed)``.
+    """
+
+    def __init__(self, tether, duration: float, seed: int):
+        self.attach_B = np.asarray(tether.attach_B, dtype=float)
+        self.tension_N = np.asarray(tether.tension_N, dtype=float)
+        self.k = float(tether.stiffness)
+        self.anchor_N = np.asarray(tether.anchor_N, dtype=float)
+        tau = float(tether.gust_time_constant)
+        self.h = min(tau / 20.0, 0.05)
+        n = int(math.ceil(duration / self.h)) + 2
+        rng = np.random.default_rng(seed)
+        gust = np.zeros((n, 3))
+        if tether.gust_std > 0:
+            a = math.exp(-self.h / tau)
+            noise = rng.standard_normal((n, 3))
+            gust[0] = tether.gust_std * noise[0]
+            b = tether.gust_std * math.sqrt(1 - a * a)
+            for i in range(1, n):
+                gust[i] = a * gust[i - 1] + b * noise[i]
+        self.gust = gust
+
+    def gust_N(self, t: float) -> np.ndarray:
+        """The random part of the pull at time ``t``, N (NED)."""
+        x = max(t, 0.0) / self.h
+        i = min(int(x), len(self.gust) - 2)
+        f = x - i
+        return (1 - f) * self.gust[i] + f * self.gust[i + 1]
+
+    def __call__(self, t, q, v) -> np.ndarray:
+        R = _rotation(q[3:7])
+        F = self.tension_N + self.gust_N(t)
+        if self.k:
+            d = q[:3] + R @ self.attach_B - self.anchor_N
+            F = F - self.k * np.array([d[0], d[1], 0.0])
+        F_B = R.T @ F
+        return np.concatenate([F_B, np.cross(self.attach_B, F_B)])
+
+
+# ------------------------------------------------------------------------------ parts of a run
+def build_plant(scenario: Scenario):
+    """The true plant of the scenario: its system with the scenario's current."""
+    system = urvm.load_system(scenario.system)
+    if any(scenario.current_N):
+        system = system.with_options(current_N=scenario.current_N)
+    return system
+
+
+def controller_model(scenario: Scenario, plant):
+    """The controller's model of the plant: no current, added mass and drag scaled by ``1 + e``."""
+    return plant.with_options(current_N=(0.0, 0.0, 0.0)).scaled(
+        added_mass=1.0 + scenario.model_error.added_mass, damping=1.0 + scenario.model_error.damping
+    )
+
+
+def build_actuator(scenario: Scenario, plant):
+    """``WrenchActuator`` (body wrench at the centre of mass) or the system's ``ThrusterArray``."""
+    spec = scenario.actuator
+    if spec.kind == "wrench":
+        return WrenchActuator(time_constant=spec.time_constant, max_wrench=spec.max_wrench)
+    if plant.thrusters is None or len(plant.thrusters) == 0:
+        raise ScenarioError(f"actuator.kind is 'thrusters' but system '{scenario.system}' has none")
+    return ThrusterArray(plant.thrusters, time_constant=spec.time_constant)
+
+
+def initial_state(scenario: Scenario, plant) -> tuple[np.ndarray, np.ndarray]:
+    """``(q0, v0)`` of the scenario's initial state."""
+    init = scenario.initial
+    q = plant.neutral()
+    v = np.zeros(plant.nv)
+    q[:3] = init.eta[:3]
+    q[3:7] = _quat_from_euler(*init.eta[3:])
+    v[:6] = init.nu
+    nj = plant.n_joints
+    for values, target, what in ((init.joints, q, "initial.joints"), (init.joint_rates, v, "initial.joint_rates")):
+        if values is None:
+            continue
+        if len(values) != nj:
+            raise ScenarioError(f"{what} needs {nj} values for system '{scenario.system}', got {len(values)}")
+        if plant.nq - 7 != nj:
+            raise ScenarioError(f"{what}: the arm has joints with more than one configuration value; not supported")
+        target[len(target) - nj :] = values
+    return q, v
+
+
+def _joint_torque(scenario: Scenario, nj: int):
+    for i, seg in enumerate(scenario.pilot):
+        if len(seg.torque) != nj:
+            raise ScenarioError(f"pilot.{i}.torque needs {nj} values for system '{scenario.system}', got {len(seg.torque)}")
+    if not scenario.pilot:
+        return np.zeros(nj)
+    if len(scenario.pilot) == 1 and scenario.pilot[0].start <= 0 and scenario.pilot[0].stop is None:
+        return np.asarray(scenario.pilot[0].torque, dtype=float)
+    return lambda t: scenario.joint_torque(t, nj)
+
+
+def _registry_factory():
+    try:
+        from urvm.control.registry import make_controller
+    except ImportError as exc:  # the controllers are a separate part of the package
+        raise ControllerError(f"the controller registry (urvm.control.registry) is not available: {exc}") from None
+    return make_controller
+
+
+def build_controller(scenario: Scenario, name: str, plant, *, make_controller=None):
+    """The controller of run ``name`` (``None`` for ``"none"``), built on the controller's model.
+
+    ``make_controller`` has the registry's signature ``(name, system, *, dt, model_error,
+    feedforward, **gains)``; by default :func:`urvm.control.registry.make_controller`. The
+    model error is already in the model it is given, so it gets ``model_error=0``.
+    """
+    base, feedforward = parse_controller_name(name)
+    if base == "none" and not feedforward:
+        return None
+    factory = make_controller or _registry_factory()
+    gains = dict(scenario.gains.get(base, {}))
+    controller = factory(base, controller_model(scenario, plant), dt=scenario.control_dt, model_error=0.0,
+                         feedforward=feedforward, **gains)
+    if scenario.waypoints:
+        controller = StationTracking(controller, scenario.reference)
+    return controller
+
+
+def hinf_info(controller) -> dict:
+    """``gamma`` and ``order`` of the H-infinity part of a controller, where it exposes them.
+
+    Looks at the controller and its parts (attributes ``hinf``, ``outer``, ``inner``,
+    ``controller``, ``controllers``, ``parts``, ``feedback``) for ``gamma``/``order`` or a
+    ``report`` (``urvm.control.hinf.SynthesisReport``). Missing values are ``None`` (the
+    report prints "n/a").
+    """
+    seen, queue = set(), [controller]
+    while queue:
+        c = queue.pop(0)
+        if c is None or id(c) in seen:
+            continue
+        seen.add(id(c))
+        report = getattr(c, "report", None)
+        gamma = getattr(c, "gamma", None)
+        order = getattr(c, "order", None)
+        if gamma is None and report is not None:
+            gamma = getattr(report, "gamma", None)
+        if order is None and report is not None:
+            order = getattr(report, "order", None)
+        if gamma is not None or order is not None:
+            info = {"gamma": _num(gamma), "order": None if order is None else int(order)}
+            for key in ("gamma_opt", "max_pole_real", "solver", "total_time"):
+                val = getattr(report, key, None) if report is not None else None
+                if val is not None:
+                    info[key] = val if isinstance(val, str) else _num(val)
+            return info
+        for attr in ("hinf", "outer", "inner", "controller", "controllers", "parts", "feedback"):
+            sub = getattr(c, attr, None)
+            if isinstance(sub, (list, tuple)):
+                queue.extend(sub)
+            elif hasattr(sub, "step") or hasattr(sub, "report"):
+                queue.append(sub)
+    return {"gamma": None, "order": None}
+
+
+def _num(x):
+    try:
+        x = float(x)
+    except (TypeError, ValueError):
+        return None
+    return x if math.isfinite(x) else None
+
+
+# ------------------------------------------------------------------------------ run
+def run_scenario(scenario: Scenario, controller_name: str, *, out_dir=None, progress: Progress | None = None,
+                 make_controller=None, duration: float | None = None) -> tuple[Result, dict]:
+    """Simulate ``scenario`` with one controller and compute its metrics.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The run's description (see :func:`urvm.sim.scenario.load_scenario`).
+    controller_name : str
+        ``none``, ``smc``, ``hinf`` or ``smc+hinf``, optionally with ``+ff`` (coupling
+        feedforward). Need not be one of ``scenario.controllers``.
+    out_dir : path, optional
+        Write ``out_dir/runs/<controller_name>.npz`` (:meth:`Result.save`) and
+        ``out_dir/runs/<controller_name>.json`` (the metrics).
+    progress : callable ``(what, done, total)``, optional
+        Called about a hundred times with ``(controller_name, t, duration)``.
+    make_controller : callable, optional
+        A controller factory with the registry's signature (default: the registry).
+    duration : float, optional
+        Simulated time instead of ``scenario.duration``, s.
+
+    Returns
+    -------
+    (Result, dict)
+        The time series and :func:`urvm.sim.metrics.run_metrics` of it; the result's ``meta``
+        holds the scenario, the run's name, the station schedule and the H-infinity
+        ``gamma``/``order`` when the controller exposes them.
+
+    Examples
+    --------
+    >>> from urvm.sim.scenario import load_scenario
+    >>> result, metrics = run_scenario(load_scenario("paper", ["duration=0.2"]), "none")
+    >>> round(metrics["duration_s"], 2)
+    0.2
+    """
+    if duration is not None:
+        scenario = scenario.with_changes(duration=float(duration))
+    plant = build_plant(scenario)
+    t0 = time.perf_counter()
+    controller = build_controller(scenario, controller_name, plant, make_controller=make_controller)
+    build_time = time.perf_counter() - t0
+    q0, v0 = initial_state(scenario, plant)
+    disturbance = TetherDisturbance(scenario.tether, scenario.duration, scenario.random_seed) if scenario.tether else None
+    base, feedforward = parse_controller_name(controller_name)
+    meta = {
+        "run": controller_name,
+        "controller_name": base,
+        "feedforward": feedforward,
+        "scenario": scenario_to_dict(scenario),
+        "reference": {"initial": list(scenario.initial.eta), "waypoints": [[w.t, list(w.eta)] for w in scenario.waypoints]},
+        "controller_build_time_s": build_time,
+        "hinf": hinf_info(controller) if "hinf" in base else None,
+        "urvm_version": urvm.__version__,
+    }
+    sim_progress = None if progress is None else (lambda t, total: progress(controller_name, t, total))
+    result = simulate(
+        plant,
+        scenario.duration,
+        dt=scenario.dt,
+        controller=controller,
+        actuator=build_actuator(scenario, plant),
+        joint_torque=_joint_torque(scenario, plant.n_joints),
+        disturbance=disturbance,
+        q0=q0,
+        v0=v0,
+        record_every=scenario.record_every,
+        progress=sim_progress,
+        meta=meta,
+    )
+    metrics = run_metrics(result)
+    if out_dir is not None:
+        runs = Path(out_dir) / "runs"
+        runs.mkdir(parents=True, exist_ok=True)
+        result.save(runs / f"{controller_name}.npz")
+        (runs / f"{controller_name}.json").write_text(json.dumps(metrics, indent=2) + "\n")
+    return result, metrics

@@ -1,0 +1,494 @@
+"""Scenarios: a run described as typed, frozen data, loaded from YAML or TOML.
+
+A :class:`Scenario` says everything a run needs besides the controller: the system, how long
+and how finely to simulate, what the pilot does with the arm, the actuator, how wrong the
+controller's model is, the water current, a tether-like disturbance, station changes, the
+initial state, the random seed and the controllers to compare. It holds no state of a run:
+two runs of one scenario give identical numbers.
+
+Units are SI and radians everywhere (docs/conventions.md); every field says its unit in a
+comment. Shipped scenarios live in ``urvm/scenarios/`` (``paper``, ``current``,
+``waypoints``); :func:`list_scenarios` names them.
+
+Examples
+--------
+>>> from urvm.sim.scenario import load_scenario
+>>> s = load_scenario("paper", ["duration=2", "model_error.added_mass=-0.2"])
+>>> s.duration, s.model_error.added_mass, s.pilot[0].torque
+(2.0, -0.2, (40.0, 0.0, 0.0))
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+import types
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Union
+
+import numpy as np
+import yaml
+
+from urvm.errors import ScenarioError
+
+__all__ = [
+    "ActuatorSpec",
+    "InitialState",
+    "ModelMismatch",
+    "PilotSegment",
+    "Scenario",
+    "Tether",
+    "Waypoint",
+    "BASE_CONTROLLERS",
+    "FEEDFORWARD_SUFFIX",
+    "apply_overrides",
+    "list_scenarios",
+    "load_scenario",
+    "parse_controller_name",
+    "scenario_from_dict",
+    "scenario_to_dict",
+    "scenarios_dir",
+]
+
+#: Controller names the registry knows (``urvm.control.registry.make_controller``).
+BASE_CONTROLLERS = ("none", "smc", "hinf", "smc+hinf")
+#: A run name ending in this suffix adds the ABA coupling feedforward to its controller.
+FEEDFORWARD_SUFFIX = "+ff"
+
+_SCENARIO_SUFFIXES = (".yaml", ".yml", ".toml")
+
+
+# ------------------------------------------------------------------------------ parts
+@dataclass(frozen=True)
+class PilotSegment:
+    """Joint torques the pilot applies during ``[start, stop)``; segments add up."""
+
+    torque: tuple[float, ...] = ()  # N·m (N for a prismatic joint), one per arm joint
+    start: float = 0.0  # s, first instant the torque is applied
+    stop: float | None = None  # s, first instant it is no longer applied (None: to the end)
+
+    def __post_init__(self):
+        if self.stop is not None and self.stop < self.start:
+            raise ScenarioError(f"pilot segment stops ({self.stop} s) before it starts ({self.start} s)")
+
+
+@dataclass(frozen=True)
+class ActuatorSpec:
+    """The actuator between the controller's commanded body wrench and the vehicle."""
+
+    kind: str = "wrench"  # "wrench": body wrench at the centre of mass (the paper); "thrusters": the system's thrusters
+    time_constant: float = 0.07  # s, first-order lag of every channel (the paper: 0.07)
+    max_wrench: tuple[float, ...] | None = None  # N (3) and N·m (3), symmetric per-axis saturation ("wrench" only; None: none)
+
+    def __post_init__(self):
+        if self.kind not in ("wrench", "thrusters"):
+            raise ScenarioError(f"actuator.kind must be 'wrench' or 'thrusters', got '{self.kind}'")
+        if not (self.time_constant >= 0 and math.isfinite(self.time_constant)):
+            raise ScenarioError(f"actuator.time_constant must be a non-negative number of seconds, got {self.time_constant}")
+        if self.max_wrench is not None and len(self.max_wrench) != 6:
+            raise ScenarioError(f"actuator.max_wrench needs 6 values (N, N, N, N·m, N·m, N·m), got {len(self.max_wrench)}")
+
+
+@dataclass(frozen=True)
+class ModelMismatch:
+    """How far the controller's model is from the plant (the paper: 20 % on drag and added mass).
+
+    The controller's coefficient is ``(1 + factor)`` times the plant's: ``0.2`` is 20 % too
+    large, ``-0.2`` 20 % too small.
+    """
+
+    added_mass: float = 0.2  # 1 (fraction), on every added-mass matrix
+    damping: float = 0.2  # 1 (fraction), on linear and quadratic drag
+
+    def __post_init__(self):
+        for name in ("added_mass", "damping"):
+            if not getattr(self, name) > -1.0:
+                raise ScenarioError(f"model_error.{name} must be above -1 (a scale factor 1 + e > 0), got {getattr(self, name)}")
+
+
+@dataclass(frozen=True)
+class Tether:
+    """A tether-like disturbance: a pull at an attachment point on the vehicle.
+
+    The force, in the NED world, is ``tension_N - stiffness * (p_A - anchor_N)`` (horizontal
+    components of the spring only) plus a random gust, first-order filtered white noise of
+    standard deviation ``gust_std`` and correlation time ``gust_time_constant`` per axis,
+    drawn once from the scenario's ``random_seed``. ``p_A`` is the attachment point in the
+    world. The body wrench is that force turned into ``B`` and its moment about the origin of
+    ``B``.
+    """
+
+    attach_B: tuple[float, float, float] = (0.0, 0.0, -0.5)  # m, attachment point in the body frame B
+    tension_N: tuple[float, float, float] = (0.0, 0.0, 0.0)  # N, constant pull in the NED world
+    stiffness: float = 0.0  # N/m, horizontal spring toward anchor_N
+    anchor_N: tuple[float, float, float] = (0.0, 0.0, 0.0)  # m, where the spring pulls to (NED world)
+    gust_std: float = 0.0  # N, standard deviation of the random force per NED axis
+    gust_time_constant: float = 5.0  # s, correlation time of the random force
+
+    def __post_init__(self):
+        if self.stiffness < 0 or self.gust_std < 0 or self.gust_time_constant <= 0:
+            raise ScenarioError("tether: stiffness and gust_std must be >= 0 and gust_time_constant > 0")
+
+
+@dataclass(frozen=True)
+class Waypoint:
+    """From time ``t`` on, the station to hold is ``eta``.
+
+    The station may move in x, y, z and yaw only (roll and pitch zero): those are the
+    symmetries of a vehicle in a uniform gravity field, so a station-keeping controller holds
+    any such station exactly as it holds the origin (see ``urvm.sim.run.StationTracking``).
+    """
+
+    t: float = 0.0  # s
+    eta: tuple[float, float, float, float, float, float] = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)  # m, m, m, rad, rad, rad
+
+    def __post_init__(self):
+        if abs(self.eta[3]) > 1e-12 or abs(self.eta[4]) > 1e-12:
+            raise ScenarioError(f"waypoint at t = {self.t} s: roll and pitch of a station must be zero, got {self.eta[3:5]}")
+
+
+@dataclass(frozen=True)
+class InitialState:
+    """State at t = 0 (the paper: zero pose, zero velocity, arm at zero)."""
+
+    eta: tuple[float, float, float, float, float, float] = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)  # m (NED), rad (ZYX roll, pitch, yaw)
+    nu: tuple[float, float, float, float, float, float] = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)  # m/s, rad/s (body frame B)
+    joints: tuple[float, ...] | None = None  # rad (m for prismatic), one per arm joint (None: all zero)
+    joint_rates: tuple[float, ...] | None = None  # rad/s (m/s), one per arm joint (None: all zero)
+
+
+# ------------------------------------------------------------------------------ scenario
+@dataclass(frozen=True)
+class Scenario:
+    """A run described as data (STYLE.md item 6). Frozen: build a new one to change it.
+
+    Controller names in ``controllers`` are the registry's (``none``, ``smc``, ``hinf``,
+    ``smc+hinf``), each optionally with the suffix ``+ff`` for the ABA coupling feedforward.
+    """
+
+    name: str = "scenario"  # identifier (the file's stem when the file does not say)
+    description: str = ""  # one line, for listings and reports
+    system: str = "paper"  # a shipped system name or a vehicle URDF path (urvm.load_system)
+    duration: float = 60.0  # s, simulated time
+    dt: float = 0.01  # s, integration step (RKMK4)
+    control_dt: float = 0.02  # s, controller period, a multiple of dt
+    record_every: int = 1  # 1, keep every k-th integration step in the result
+    pilot: tuple[PilotSegment, ...] = ()  # the pilot's joint torques (N·m) over time
+    actuator: ActuatorSpec = field(default_factory=ActuatorSpec)
+    model_error: ModelMismatch = field(default_factory=ModelMismatch)
+    current_N: tuple[float, float, float] = (0.0, 0.0, 0.0)  # m/s, uniform water current in the NED world
+    tether: Tether | None = None  # tether-like disturbance (None: no tether)
+    waypoints: tuple[Waypoint, ...] = ()  # station changes (t s, eta m/rad); before the first: initial.eta
+    initial: InitialState = field(default_factory=InitialState)
+    random_seed: int = 0  # 1, seeds every random draw of a run (tether gusts)
+    controllers: tuple[str, ...] = ("none", "smc", "hinf", "smc+hinf")  # runs to compare
+    reference_controller: str = "smc+hinf"  # the run the improvements of section 4.4 are computed for
+    gains: dict[str, dict[str, Any]] = field(default_factory=dict)  # base controller name -> keyword gains for make_controller
+
+    def __post_init__(self):
+        if not (self.duration > 0 and math.isfinite(self.duration)):
+            raise ScenarioError(f"duration must be a positive number of seconds, got {self.duration}")
+        if not (self.dt > 0 and self.control_dt > 0):
+            raise ScenarioError(f"dt and control_dt must be positive, got {self.dt}, {self.control_dt}")
+        ratio = self.control_dt / self.dt
+        if abs(ratio - round(ratio)) > 1e-6 * max(ratio, 1.0) or round(ratio) < 1:
+            raise ScenarioError(f"control_dt ({self.control_dt} s) must be a whole multiple of dt ({self.dt} s)")
+        if self.record_every < 1:
+            raise ScenarioError(f"record_every must be >= 1, got {self.record_every}")
+        if not self.controllers:
+            raise ScenarioError("controllers: give at least one controller to run")
+        if len(set(self.controllers)) != len(self.controllers):
+            raise ScenarioError(f"controllers: a name is repeated in {list(self.controllers)}")
+        for name in self.controllers:
+            parse_controller_name(name)
+        unknown = set(self.gains) - set(BASE_CONTROLLERS)
+        if unknown:
+            raise ScenarioError(f"gains: unknown controller {sorted(unknown)}; valid: {', '.join(BASE_CONTROLLERS)}")
+        times = [w.t for w in self.waypoints]
+        if times != sorted(times):
+            raise ScenarioError(f"waypoints must be in time order, got times {times}")
+        if abs(self.initial.eta[3]) > 1e-12 or abs(self.initial.eta[4]) > 1e-12:
+            if self.waypoints:
+                raise ScenarioError("a scenario with waypoints must start level (initial roll and pitch zero)")
+
+    # -------------------------------------------------------------- derived, pure
+    def joint_torque(self, t: float, n_joints: int) -> np.ndarray:
+        """The pilot's joint torques at time ``t`` (N·m), the sum of the active segments."""
+        tau = np.zeros(n_joints)
+        for seg in self.pilot:
+            if t >= seg.start - 1e-12 and (seg.stop is None or t < seg.stop - 1e-12):
+                tau += np.asarray(seg.torque, dtype=float)
+        return tau
+
+    def reference(self, t: float) -> np.ndarray:
+        """The station ``eta_ref`` (m, rad) to hold at time ``t``."""
+        eta = np.asarray(self.initial.eta, dtype=float)
+        for w in self.waypoints:
+            if t >= w.t - 1e-12:
+                eta = np.asarray(w.eta, dtype=float)
+        return eta
+
+    def with_changes(self, **changes) -> "Scenario":
+        """A copy with some top-level fields replaced (validated again)."""
+        return scenario_from_dict({**scenario_to_dict(self), **changes})
+
+
+# ------------------------------------------------------------------------------ controller names
+def parse_controller_name(name: str) -> tuple[str, bool]:
+    """``"smc+hinf+ff"`` -> ``("smc+hinf", True)``: the registry name and the feedforward flag."""
+    base, ff = (name[: -len(FEEDFORWARD_SUFFIX)], True) if name.endswith(FEEDFORWARD_SUFFIX) else (name, False)
+    if base not in BASE_CONTROLLERS:
+        raise ScenarioError(
+            f"unknown controller '{name}'; valid: {', '.join(BASE_CONTROLLERS)}, each optionally with '{FEEDFORWARD_SUFFIX}'"
+        )
+    return base, ff
+
+
+# ------------------------------------------------------------------------------ typed parsing
+def _hints(cls) -> dict[str, Any]:
+    return typing.get_type_hints(cls)
+
+
+def _is_dataclass_type(tp) -> bool:
+    return isinstance(tp, type) and dataclasses.is_dataclass(tp)
+
+
+def _coerce(value, tp, path: str):
+    """Check and convert a parsed YAML/TOML value to the annotated type ``tp``."""
+    origin = typing.get_origin(tp)
+    args = typing.get_args(tp)
+    if origin is Union or origin is types.UnionType:
+        if value is None and type(None) in args:
+            return None
+        (inner,) = [a for a in args if a is not type(None)]
+        return _coerce(value, inner, path)
+    if tp is Any:
+        return value
+    if _is_dataclass_type(tp):
+        if isinstance(value, tp):
+            return value
+        if not isinstance(value, dict):
+            raise ScenarioError(f"'{path}' must be a mapping of {_valid_keys(tp)}, got {value!r}")
+        return _build(tp, value, path)
+    if tp is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ScenarioError(f"'{path}' must be a number, got {value!r}")
+        return float(value)
+    if tp is int:
+        if isinstance(value, bool) or not (isinstance(value, int) or (isinstance(value, float) and value.is_integer())):
+            raise ScenarioError(f"'{path}' must be an integer, got {value!r}")
+        return int(value)
+    if tp is str:
+        if not isinstance(value, str):
+            raise ScenarioError(f"'{path}' must be a string, got {value!r}")
+        return value
+    if tp is bool:
+        if not isinstance(value, bool):
+            raise ScenarioError(f"'{path}' must be true or false, got {value!r}")
+        return value
+    if origin is tuple:
+        if isinstance(value, dict) and len(args) == 2 and args[1] is Ellipsis and _is_dataclass_type(args[0]):
+            value = [value]  # one segment given as a mapping
+        if not isinstance(value, (list, tuple)):
+            raise ScenarioError(f"'{path}' must be a list, got {value!r}")
+        if len(args) == 2 and args[1] is Ellipsis:
+            return tuple(_coerce(v, args[0], f"{path}.{i}") for i, v in enumerate(value))
+        if len(value) != len(args):
+            raise ScenarioError(f"'{path}' needs {len(args)} values, got {len(value)}")
+        return tuple(_coerce(v, a, f"{path}.{i}") for i, (v, a) in enumerate(zip(value, args)))
+    if origin is dict:
+        if not isinstance(value, dict):
+            raise ScenarioError(f"'{path}' must be a mapping, got {value!r}")
+        return {str(k): (dict(v) if isinstance(v, dict) else v) for k, v in value.items()}
+    raise ScenarioError(f"'{path}': unsupported field type {tp}")  # pragma: no cover - a programming error
+
+
+def _valid_keys(cls) -> str:
+    return ", ".join(f.name for f in dataclasses.fields(cls))
+
+
+def _build(cls, data: dict, path: str = ""):
+    hints = _hints(cls)
+    names = {f.name for f in dataclasses.fields(cls)}
+    unknown = [k for k in data if k not in names]
+    if unknown:
+        where = f"{path}.{unknown[0]}" if path else unknown[0]
+        raise ScenarioError(f"unknown scenario key '{where}'; valid keys{' of ' + path if path else ''}: {_valid_keys(cls)}")
+    kwargs = {k: _coerce(v, hints[k], f"{path}.{k}" if path else k) for k, v in data.items()}
+    return cls(**kwargs)
+
+
+def scenario_from_dict(data: dict) -> Scenario:
+    """Build and validate a :class:`Scenario` from plain data (as read from YAML or TOML)."""
+    if not isinstance(data, dict):
+        raise ScenarioError(f"a scenario must be a mapping of {_valid_keys(Scenario)}")
+    return _build(Scenario, data)
+
+
+def _plain(x):
+    if dataclasses.is_dataclass(x) and not isinstance(x, type):
+        return {f.name: _plain(getattr(x, f.name)) for f in dataclasses.fields(x)}
+    if isinstance(x, (tuple, list)):
+        return [_plain(v) for v in x]
+    if isinstance(x, dict):
+        return {k: _plain(v) for k, v in x.items()}
+    return x
+
+
+def scenario_to_dict(scenario: Scenario) -> dict:
+    """Plain data (lists, dicts, numbers) of a scenario; ``scenario_from_dict`` inverts it."""
+    return _plain(scenario)
+
+
+# ------------------------------------------------------------------------------ overrides
+def _strip_optional(tp):
+    """``X | None`` -> ``X``."""
+    args = [a for a in typing.get_args(tp) if a is not type(None)]
+    if type(None) in typing.get_args(tp) and len(args) == 1:
+        return args[0]
+    return tp
+
+
+def _set_path(data: dict, cls, keys: list[str], value, full: str) -> None:
+    """Set the dotted path ``keys`` in the plain ``data`` of dataclass ``cls``, checking names."""
+    node, tp = data, cls
+    for depth, key in enumerate(keys):
+        last = depth == len(keys) - 1
+        here = ".".join(keys[:depth])
+        if _is_dataclass_type(tp):
+            if key not in {f.name for f in dataclasses.fields(tp)}:
+                raise ScenarioError(
+                    f"unknown scenario key '{'.'.join(keys[: depth + 1])}'; "
+                    f"valid keys{' of ' + here if here else ''}: {_valid_keys(tp)}"
+                )
+            if last:
+                node[key] = value
+                return
+            child = _strip_optional(_hints(tp)[key])
+            if node.get(key) is None:
+                if not _is_dataclass_type(child):
+                    raise ScenarioError(f"--set {full}: '{'.'.join(keys[: depth + 1])}' has no sub-fields")
+                node[key] = _plain(child())  # e.g. --set tether.stiffness=5 on a scenario without a tether
+            node, tp = node[key], child
+        elif typing.get_origin(tp) is tuple and isinstance(node, list):
+            try:
+                idx = int(key)
+            except ValueError:
+                raise ScenarioError(f"--set {full}: '{key}' must be an index of '{here}' (0, 1, ...)") from None
+            if not -len(node) <= idx < len(node):
+                raise ScenarioError(f"--set {full}: index {idx} is out of range ('{here}' has {len(node)} items)")
+            args = typing.get_args(tp)
+            elem = args[0] if len(args) == 2 and args[1] is Ellipsis else args[idx]
+            if last:
+                node[idx] = value
+                return
+            node, tp = node[idx], _strip_optional(elem)
+        elif (tp is dict or typing.get_origin(tp) is dict) and isinstance(node, dict):
+            if last:
+                node[key] = value
+                return
+            if not isinstance(node.get(key), dict):
+                node[key] = {}
+            node, tp = node[key], dict
+        else:
+            raise ScenarioError(f"--set {full}: '{here}' has no sub-fields")
+
+
+def apply_overrides(scenario: Scenario, overrides=()) -> Scenario:
+    """Apply ``key=value`` overrides (dotted keys, values parsed by ``yaml.safe_load``).
+
+    Examples: ``duration=3``, ``model_error.added_mass=-0.2``, ``pilot.0.torque=[10, 0, 0]``,
+    ``current_N=[0.5, 0, 0]``, ``tether.stiffness=200``, ``gains.smc.K_D=5``,
+    ``controllers=[none, smc]``. An unknown key raises :class:`~urvm.errors.ScenarioError`
+    naming it and listing the valid keys.
+    """
+    if not overrides:
+        return scenario
+    data = scenario_to_dict(scenario)
+    for item in overrides:
+        if "=" not in item:
+            raise ScenarioError(f"--set expects key=value, got '{item}'")
+        key, raw = item.split("=", 1)
+        key = key.strip()
+        if not key:
+            raise ScenarioError(f"--set expects key=value, got '{item}'")
+        try:
+            value = yaml.safe_load(raw) if raw.strip() else None
+        except yaml.YAMLError as exc:
+            raise ScenarioError(f"--set {key}: the value '{raw}' is not valid YAML ({exc})") from None
+        _set_path(data, Scenario, key.split("."), value, key)
+    return scenario_from_dict(data)
+
+
+# ------------------------------------------------------------------------------ files
+def scenarios_dir() -> Path:
+    """The folder of the shipped scenarios (``urvm/scenarios``)."""
+    return Path(__file__).resolve().parent.parent / "scenarios"
+
+
+def _read(path: Path) -> dict:
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise ScenarioError(f"file {path}: cannot read ({exc.strerror})") from None
+    try:
+        data = tomllib.loads(text) if path.suffix == ".toml" else yaml.safe_load(text)
+    except (tomllib.TOMLDecodeError, yaml.YAMLError) as exc:
+        raise ScenarioError(f"file {path}: malformed {'TOML' if path.suffix == '.toml' else 'YAML'}: {exc}") from None
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        raise ScenarioError(f"file {path}: a scenario file must hold a mapping of {_valid_keys(Scenario)}")
+    data.setdefault("name", path.stem)
+    return data
+
+
+def list_scenarios() -> dict[str, str]:
+    """The shipped scenarios: name -> one-line description, sorted by name."""
+    out = {}
+    for path in sorted(scenarios_dir().iterdir()):
+        if path.suffix in _SCENARIO_SUFFIXES:
+            data = _read(path)
+            out[path.stem] = str(data.get("description", ""))
+    return out
+
+
+def _resolve(name_or_path) -> Path:
+    if isinstance(name_or_path, Path) or str(name_or_path).endswith(_SCENARIO_SUFFIXES) or "/" in str(name_or_path):
+        path = Path(name_or_path)
+        if not path.is_file():
+            raise ScenarioError(f"file {path}: scenario file not found")
+        return path
+    for suffix in _SCENARIO_SUFFIXES:
+        path = scenarios_dir() / f"{name_or_path}{suffix}"
+        if path.is_file():
+            return path
+    raise ScenarioError(f"unknown scenario '{name_or_path}'; shipped scenarios: {', '.join(list_scenarios())}")
+
+
+def load_scenario(name_or_path, overrides=()) -> Scenario:
+    """Load a shipped scenario by name, or a YAML/TOML file, and apply ``--set`` overrides.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A shipped scenario (see :func:`list_scenarios`) or a ``.yaml``/``.yml``/``.toml`` file.
+    overrides : sequence of str
+        ``key=value`` strings, see :func:`apply_overrides`.
+
+    Raises
+    ------
+    ScenarioError
+        Unknown scenario, malformed file, unknown key (named, with the valid ones), bad value.
+    """
+    if isinstance(name_or_path, Scenario):
+        return apply_overrides(name_or_path, overrides)
+    path = _resolve(name_or_path)
+    try:
+        scenario = scenario_from_dict(_read(path))
+    except ScenarioError as exc:
+        raise ScenarioError(f"file {path}: {exc}") from None
+    return apply_overrides(scenario, list(overrides))

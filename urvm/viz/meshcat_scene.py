@@ -1,0 +1,846 @@
+"""The meshcat scene of a urvm system: bodies, sea floor, trail and wrench arrows.
+
+One scene description serves both the offline replay (:mod:`urvm.viz.replay`, commands
+packed into an HTML file) and the live view (:mod:`urvm.viz.live`, commands sent to a
+meshcat server). This module only *builds* meshcat commands; it never talks to a server.
+
+Frames
+------
+Everything urvm draws hangs below ONE root node, :data:`ROOT` (``/meshcat/urvm``), whose
+transform ``X_DN`` takes NED world coordinates (``N``, z down) to meshcat's z-up display
+frame ``D``::
+
+    p_D = R_x(pi) (p_N - p_anchor_N),      R_x(pi) = diag(1, -1, -1)
+
+i.e. NED ``(x, y, z)`` is drawn at display ``(x, -y, -z)``: north stays +x, east becomes -y,
+down becomes -z (the sky is up). ``p_anchor_N`` (default: the vehicle's start position in
+the replay, the NED origin in the live view) is drawn at the display origin, which is where
+the meshcat camera orbits, so the vehicle is in view at any depth. Every pose, point and
+vector below the root is written in NED, with the quaternions and positions Pinocchio gives.
+
+Arrows
+------
+Each arrow is a cylinder shaft and a cone head (two stacked cones for a moment), drawn from
+its point of application along the vector. An arrow family has one scale, in units of the
+quantity per metre of arrow (N/m for forces, N·m/m for moments); the arrow's total length,
+tip included, is ``|value| / scale``. Scales are "nice" numbers (1, 2, 2.5 or 5 × 10^k)
+chosen by :func:`auto_scales` so that the largest value of the run draws at
+``arrow_length`` metres (default: the system's size :attr:`UvmsScene.size`).
+Moments are drawn as straight arrows along the moment axis (right-hand rule).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+import warnings
+from dataclasses import dataclass, replace
+from pathlib import Path as FsPath
+
+import numpy as np
+import pinocchio as pin
+
+import meshcat.geometry as mg
+from meshcat.commands import SetObject, SetProperty, SetTransform
+from meshcat.path import Path
+
+__all__ = [
+    "ROOT",
+    "COLORS",
+    "R_DN",
+    "Scales",
+    "UvmsScene",
+    "X_DN",
+    "auto_scales",
+    "nice_ceil",
+    "quaternion_from_y_to",
+]
+
+#: Root node of everything urvm draws. Its transform is X_DN (see the module docstring).
+ROOT = "/meshcat/urvm"
+
+#: R_x(pi): NED (x, y, z) -> display (x, -y, -z).
+R_DN = np.diag([1.0, -1.0, -1.0])
+
+#: Colours (0xRRGGBB), documented in docs/replays.md.
+COLORS = {
+    "force": 0xFFD21F,  # commanded force at the vehicle origin: yellow
+    "moment": 0xFF7F0E,  # commanded moment: orange, double head
+    "thrust": 0x00C8FF,  # per-thruster force: cyan
+    "junction_force": 0xE6194B,  # force of each arm on the vehicle: red
+    "junction_moment": 0xB04FE0,  # moment of each arm on the vehicle: purple, double head
+    "trail": 0x9BFF9B,  # vehicle path: pale green
+    "seafloor": 0xC2B280,  # sea-floor grid: sand
+    "fallback": 0xFF00FF,  # stand-in for a mesh that could not be loaded: magenta
+    "background_top": (0.30, 0.55, 0.72),  # RGB in [0, 1], gradient top
+    "background_bottom": (0.02, 0.09, 0.18),  # RGB in [0, 1], gradient bottom
+}
+
+#: Mesh file formats meshcat can draw.
+MESH_SUFFIXES = (".dae", ".obj", ".stl")
+
+_ARROW_FAMILIES = ("force", "moment", "thrust", "junction_force", "junction_moment")
+
+
+# ----------------------------------------------------------------------------------------
+# Small pure functions
+# ----------------------------------------------------------------------------------------
+
+
+def X_DN(p_anchor_N=(0.0, 0.0, 0.0)) -> np.ndarray:
+    """Homogeneous transform from the NED world to the meshcat display frame.
+
+    Parameters
+    ----------
+    p_anchor_N : array_like, shape (3,)
+        NED point (m) drawn at the display origin.
+
+    Returns
+    -------
+    numpy.ndarray, shape (4, 4)
+        ``[[R_x(pi), -R_x(pi) p_anchor_N], [0, 1]]``.
+
+    Examples
+    --------
+    >>> X = X_DN([0.0, 0.0, 10.0])
+    >>> (X @ [1.0, 2.0, 13.0, 1.0])[:3].tolist()   # 3 m below the anchor: display z = -3
+    [1.0, -2.0, -3.0]
+    """
+    X = np.eye(4)
+    X[:3, :3] = R_DN
+    X[:3, 3] = -R_DN @ np.asarray(p_anchor_N, dtype=float)
+    return X
+
+
+def nice_ceil(x: float) -> float:
+    """Smallest number of the form {1, 2, 2.5, 5} × 10^k that is >= ``x`` (1.0 for x <= 0).
+
+    Examples
+    --------
+    >>> [nice_ceil(v) for v in (0.0, 0.03, 1.0, 1.2, 2.2, 3.0, 7.0, 120.0)]
+    [1.0, 0.05, 1.0, 2.0, 2.5, 5.0, 10.0, 200.0]
+    """
+    if not np.isfinite(x) or x <= 0.0:
+        return 1.0
+    k = math.floor(math.log10(x))
+    for m in (1.0, 2.0, 2.5, 5.0, 10.0):
+        v = float(f"{m * 10.0 ** k:.12g}")
+        if v >= x * (1.0 - 1e-12):
+            return v
+    return float(f"{10.0 ** (k + 1):.12g}")  # pragma: no cover
+
+
+def quaternion_from_y_to(d) -> np.ndarray:
+    """Quaternion ``[x, y, z, w]`` of the smallest rotation taking +y onto direction ``d``.
+
+    three.js builds cylinders and cones along their local +y axis; this turns such an
+    arrow onto ``d`` (any non-zero 3-vector).
+
+    Examples
+    --------
+    >>> np.round(quaternion_from_y_to([0.0, 0.0, 1.0]), 6) + 0.0   # +90 deg about x
+    array([0.707107, 0.      , 0.      , 0.707107])
+    """
+    d = np.asarray(d, dtype=float)
+    d = d / np.linalg.norm(d)
+    c = d[1]  # e_y . d
+    if c < -1.0 + 1e-12:  # antiparallel: half turn about x
+        return np.array([1.0, 0.0, 0.0, 0.0])
+    axis = np.array([d[2], 0.0, -d[0]])  # e_y x d
+    w = 1.0 + c
+    q = np.array([axis[0], axis[1], axis[2], w])
+    return q / np.linalg.norm(q)
+
+
+def _compose(position=None, quaternion=None, scale=None) -> np.ndarray:
+    """4x4 matrix T(position) R(quaternion xyzw) S(scale), as three.js Matrix4.compose."""
+    T = np.eye(4)
+    if quaternion is not None:
+        x, y, z, w = quaternion
+        T[:3, :3] = pin.Quaternion(w, x, y, z).normalized().toRotationMatrix()
+    if scale is not None:
+        T[:3, :3] = T[:3, :3] * np.asarray(scale, dtype=float)[None, :]
+    if position is not None:
+        T[:3, 3] = position
+    return T
+
+
+def _rgb_int(rgba) -> int:
+    r, g, b = (int(round(255 * min(max(float(c), 0.0), 1.0))) for c in rgba[:3])
+    return (r << 16) + (g << 8) + b
+
+
+def _css(color: int) -> str:
+    return f"#{color:06x}"
+
+
+def _safe(name: str) -> str:
+    """A name usable as one meshcat path element."""
+    s = re.sub(r"[^A-Za-z0-9_.-]+", "_", str(name)).strip("_")
+    return s or "unnamed"
+
+
+@dataclass(frozen=True)
+class Scales:
+    """Arrow scales, each in units of the quantity per metre of arrow.
+
+    Attributes
+    ----------
+    force : float
+        N/m, commanded force at the vehicle origin.
+    moment : float
+        N·m/m, commanded moment at the vehicle origin.
+    thrust : float
+        N/m, per-thruster force along each thruster's +x axis.
+    junction_force : float
+        N/m, force each arm exerts on the vehicle, at its mount point.
+    junction_moment : float
+        N·m/m, moment each arm exerts on the vehicle, about its mount point.
+    """
+
+    force: float = 1.0
+    moment: float = 1.0
+    thrust: float = 1.0
+    junction_force: float = 1.0
+    junction_moment: float = 1.0
+
+    def as_dict(self) -> dict:
+        return {k: getattr(self, k) for k in _ARROW_FAMILIES}
+
+
+def auto_scales(arrow_length, *, wrench_B=None, thrust=None, junction_wrenches=None,
+                given=None) -> Scales:
+    """Scales that draw the largest value of each family at ``arrow_length`` metres.
+
+    Parameters
+    ----------
+    arrow_length : float
+        m, length of the longest arrow of each family.
+    wrench_B : array_like, shape (N, 6), optional
+        Commanded wrenches [X Y Z K M N] (N, N·m).
+    thrust : array_like, shape (N, n_thrusters), optional
+        Thruster forces (N).
+    junction_wrenches : array_like, shape (N, n_arms, 6), optional
+        Junction wrenches (N, N·m).
+    given : Scales or dict, optional
+        Scales fixed by the caller; they win over the automatic ones.
+
+    Returns
+    -------
+    Scales
+        Each ``nice_ceil(max / arrow_length)``; 1.0 for a family with no data.
+
+    Examples
+    --------
+    >>> auto_scales(1.0, wrench_B=[[120.0, 0, 0, 0, 0, 3.0]]).force
+    200.0
+    """
+    def peak(a, sl, axis_len):
+        if a is None:
+            return 0.0
+        a = np.asarray(a, dtype=float)
+        if a.size == 0:
+            return 0.0
+        v = a[..., sl]
+        if axis_len == 1:
+            return float(np.nanmax(np.abs(v)))
+        return float(np.nanmax(np.linalg.norm(v, axis=-1)))
+
+    L = float(arrow_length)
+    s = {
+        "force": nice_ceil(peak(wrench_B, slice(0, 3), 3) / L),
+        "moment": nice_ceil(peak(wrench_B, slice(3, 6), 3) / L),
+        "thrust": nice_ceil(peak(thrust, slice(None), 1) / L),
+        "junction_force": nice_ceil(peak(junction_wrenches, slice(0, 3), 3) / L),
+        "junction_moment": nice_ceil(peak(junction_wrenches, slice(3, 6), 3) / L),
+    }
+    if given is not None:
+        g = given.as_dict() if isinstance(given, Scales) else dict(given)
+        unknown = set(g) - set(_ARROW_FAMILIES)
+        if unknown:
+            raise ValueError(f"unknown arrow scale(s) {sorted(unknown)}; "
+                             f"known: {list(_ARROW_FAMILIES)}")
+        for k, v in g.items():
+            if v is not None:
+                if not v > 0:
+                    raise ValueError(f"arrow scale '{k}' must be > 0, got {v}")
+                s[k] = float(v)
+    return Scales(**s)
+
+
+# ----------------------------------------------------------------------------------------
+# Command helpers
+# ----------------------------------------------------------------------------------------
+
+
+class RawCommand:
+    """A meshcat command given as its lowered dict (``type``, ``path``, ...)."""
+
+    __slots__ = ("data",)
+
+    def __init__(self, data: dict):
+        self.data = data
+
+    def lower(self) -> dict:
+        return self.data
+
+
+class CloneObject:
+    """Replay-only pseudo-command: draw at ``path`` a copy of the object at ``source``.
+
+    The replay's loader clones the three.js object (sharing geometry and material), so a
+    mesh used by several bodies is stored once in the HTML file. The live view sends the
+    original command instead (:attr:`fallback`).
+    """
+
+    __slots__ = ("source", "path", "fallback")
+
+    def __init__(self, source: str, path: str, fallback):
+        self.source = source
+        self.path = path
+        self.fallback = fallback
+
+
+def _P(path: str) -> Path:
+    return Path(tuple(e for e in path.split("/") if e))
+
+
+def _set_object(path, obj, material=None):
+    return SetObject(obj, material, _P(path))
+
+
+def _set_transform(path, T):
+    return SetTransform(np.asarray(T, dtype=float), _P(path))
+
+
+def _set_property(path, key, value):
+    return SetProperty(key, value, _P(path))
+
+
+# ----------------------------------------------------------------------------------------
+# Geometry
+# ----------------------------------------------------------------------------------------
+
+# three.js cylinders/cones are along +y; coal's are along +z. R_x(pi/2) takes +y to +z.
+_T_Y_TO_Z = np.array([[1.0, 0.0, 0.0, 0.0],
+                      [0.0, 0.0, -1.0, 0.0],
+                      [0.0, 1.0, 0.0, 0.0],
+                      [0.0, 0.0, 0.0, 1.0]])
+
+
+def _aabb(geometry):
+    """Local axis-aligned bounding box (lo, hi) of a coal geometry, or None."""
+    try:
+        geometry.computeLocalAABB()
+        lo = np.array(geometry.aabb_local.min_, dtype=float)
+        hi = np.array(geometry.aabb_local.max_, dtype=float)
+    except Exception:  # noqa: BLE001 - any geometry type without an AABB
+        return None
+    if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))) or np.any(hi - lo <= 0):
+        return None
+    if np.max(hi - lo) > 1e3:
+        return None
+    return lo, hi
+
+
+def _fallback_shape(geometry):
+    """(meshcat geometry, static 4x4) standing in for a shape that cannot be drawn."""
+    box = _aabb(geometry) if geometry is not None else None
+    if box is None:
+        return mg.Sphere(0.05), np.eye(4), "a 5 cm sphere"
+    lo, hi = box
+    T = np.eye(4)
+    T[:3, 3] = 0.5 * (lo + hi)
+    ext = hi - lo
+    return mg.Box(ext.tolist()), T, f"a {ext[0]:.3g} x {ext[1]:.3g} x {ext[2]:.3g} m box"
+
+
+def _primitive(geometry):
+    """(meshcat geometry, static 4x4) for a coal primitive, or None."""
+    try:
+        import coal
+    except ImportError:  # pragma: no cover - pin wheels ship coal
+        return None
+    if isinstance(geometry, coal.Box):
+        return mg.Box((2.0 * np.asarray(geometry.halfSide)).tolist()), np.eye(4)
+    if isinstance(geometry, coal.Sphere):
+        return mg.Sphere(float(geometry.radius)), np.eye(4)
+    if isinstance(geometry, coal.Capsule):
+        from pinocchio.visualize.meshcat_visualizer import createCapsule
+
+        return createCapsule(2.0 * geometry.halfLength, geometry.radius), np.eye(4)
+    if isinstance(geometry, coal.Cylinder):
+        return mg.Cylinder(2.0 * geometry.halfLength, float(geometry.radius)), _T_Y_TO_Z
+    if isinstance(geometry, coal.Cone):
+        return (mg.Cylinder(2.0 * geometry.halfLength, radiusTop=0.0,
+                            radiusBottom=float(geometry.radius)), _T_Y_TO_Z)
+    if isinstance(geometry, coal.Ellipsoid):
+        return mg.Ellipsoid(np.asarray(geometry.radii, dtype=float)), np.eye(4)
+    return None
+
+
+def _mesh_file(go) -> str | None:
+    p = getattr(go, "meshPath", "") or ""
+    return p if FsPath(p).suffix.lower() in MESH_SUFFIXES else None
+
+
+@dataclass
+class _Body:
+    """One drawn geometry object."""
+
+    name: str  # geometry object name
+    path: str  # node whose pose is animated
+    index: int  # index in the visual model
+    fallback: bool  # drawn as a stand-in
+
+
+# ----------------------------------------------------------------------------------------
+# Arrows
+# ----------------------------------------------------------------------------------------
+
+
+@dataclass
+class _Arrow:
+    path: str
+    family: str  # key of Scales / COLORS
+    heads: int  # 1 for a force, 2 for a moment
+    radius: float  # m, shaft radius
+    label: str
+    index: int = 0  # thruster index or arm index
+
+    @property
+    def head_length(self) -> float:
+        hc = 6.0 * self.radius
+        return hc * (1.0 + 0.6 * (self.heads - 1))
+
+
+def _arrow_commands(a: _Arrow) -> list:
+    color = COLORS[a.family]
+    mat = mg.MeshLambertMaterial(color=color)
+    hc = 6.0 * a.radius
+    cmds = [
+        _set_object(a.path + "/shaft/geom", mg.Cylinder(1.0, a.radius), mat),
+        _set_transform(a.path + "/shaft/geom", _compose(position=[0.0, 0.5, 0.0])),
+    ]
+    for i in range(a.heads):
+        p = a.path + f"/head/cone{i}"
+        cmds.append(_set_object(p, mg.Cylinder(hc, radiusTop=0.0, radiusBottom=2.5 * a.radius),
+                                mat))
+        cmds.append(_set_transform(p, _compose(position=[0.0, 0.6 * hc * i + 0.5 * hc, 0.0])))
+    return cmds
+
+
+# ----------------------------------------------------------------------------------------
+# The scene
+# ----------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class SceneOptions:
+    """What a :class:`UvmsScene` draws.
+
+    Attributes
+    ----------
+    meshes : bool
+        Draw mesh files; with False every mesh is drawn as its bounding box.
+    wrench : bool
+        Commanded force and moment arrows at the vehicle origin.
+    thrusters : bool
+        One arrow per thruster.
+    junctions : bool
+        Force and moment arrows at each arm's mount.
+    trail : bool
+        The vehicle path.
+    body_axes : bool
+        A small FRD triad at the vehicle origin (x red, y green, z blue).
+    anchor_N : tuple of float
+        m, NED point drawn at the display origin.
+    floor_depth : float or None
+        m, NED z of the sea-floor grid (None: 2 system sizes below the anchor).
+    floor_half_extent : float or None
+        m, half side of the square grid (None: max(10, 5 sizes)).
+    arrow_length : float or None
+        m, length of the longest arrow of a family (None: the system size).
+    """
+
+    meshes: bool = True
+    wrench: bool = True
+    thrusters: bool = False
+    junctions: bool = True
+    trail: bool = True
+    body_axes: bool = True
+    anchor_N: tuple = (0.0, 0.0, 0.0)
+    floor_depth: float | None = None
+    floor_half_extent: float | None = None
+    arrow_length: float | None = None
+
+
+class UvmsScene:
+    """Meshcat scene of one system: its setup commands and the node poses of a state.
+
+    Parameters
+    ----------
+    system
+        Object with ``model`` (pinocchio.Model, free-flyer root = body frame B, NED world),
+        ``visual_model`` (pinocchio.GeometryModel), ``name``, ``arms`` (objects with
+        ``name`` and ``mount_frame_id``) and ``thrusters`` (``frame_ids``, ``max_thrust``)
+        or None.
+    options : SceneOptions
+        What to draw.
+    q_ref : array_like, optional
+        Configuration used to measure the system size (default: the neutral one).
+
+    Notes
+    -----
+    The scene keeps its own ``pinocchio.Data`` and ``GeometryData``; the system is only
+    read. :meth:`node_props` remembers the last direction of each arrow so that an arrow
+    shrinking to zero does not spin.
+    """
+
+    def __init__(self, system, options: SceneOptions | None = None, q_ref=None):
+        self.system = system
+        self.options = options or SceneOptions()
+        self.model = system.model
+        self.visual_model = getattr(system, "visual_model", None)
+        if self.model.njoints < 2 or self.model.joints[1].shortname() != "JointModelFreeFlyer":
+            raise ValueError("urvm.viz expects a model whose first joint is a free flyer "
+                             f"(the vehicle body frame); got '{self.model.joints[1].shortname()}'")
+        self.data = self.model.createData()
+        self.vdata = (pin.GeometryData(self.visual_model)
+                      if self.visual_model is not None else None)
+        self.arms = list(getattr(system, "arms", None) or [])
+        thr = getattr(system, "thrusters", None)
+        self.thruster_frame_ids = list(getattr(thr, "frame_ids", None) or []) if thr else []
+        if not self.thruster_frame_ids:
+            self.options = replace(self.options, thrusters=False)
+        if not self.arms:
+            self.options = replace(self.options, junctions=False)
+
+        self.q_ref = (pin.neutral(self.model) if q_ref is None
+                      else np.asarray(q_ref, dtype=float))
+        self.size = self._measure_size(self.q_ref)
+        self.arrow_length = float(self.options.arrow_length or self.size)
+        self.bodies: list[_Body] = []
+        self._body_cmds: list = []
+        self.fallbacks: list[str] = []  # names of geometry drawn as stand-ins
+        self._build_bodies()
+        self.arrows: list[_Arrow] = self._build_arrows()
+        self._last_dir: dict[str, np.ndarray] = {}
+
+    # -- size ----------------------------------------------------------------------------
+
+    def _measure_size(self, q) -> float:
+        """Radius (m) about the vehicle origin of the geometry's bounding boxes, in [0.3, 50]."""
+        r = 0.0
+        if self.visual_model is not None and self.visual_model.ngeoms:
+            pin.forwardKinematics(self.model, self.data, q)
+            pin.updateGeometryPlacements(self.model, self.data, self.visual_model, self.vdata)
+            p0 = self.data.oMi[1].translation
+            for i, go in enumerate(self.visual_model.geometryObjects):
+                box = _aabb(go.geometry)
+                M = self.vdata.oMg[i]
+                if box is None:
+                    corners = np.zeros((1, 3))
+                else:
+                    lo, hi = box
+                    s = np.asarray(go.meshScale, dtype=float)
+                    corners = np.array([[x, y, z] for x in (lo[0], hi[0])
+                                        for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]) * s
+                pts = corners @ M.rotation.T + M.translation
+                r = max(r, float(np.max(np.linalg.norm(pts - p0, axis=1))))
+        return float(min(max(r, 0.3), 50.0))
+
+    # -- static scene --------------------------------------------------------------------
+
+    def _build_bodies(self):
+        if self.visual_model is None:
+            return
+        used = set()
+        seen_mesh: dict[tuple, str] = {}
+        for i, go in enumerate(self.visual_model.geometryObjects):
+            name = _safe(go.name)
+            base, k = name, 1
+            while name in used:
+                k += 1
+                name = f"{base}_{k}"
+            used.add(name)
+            path = f"{ROOT}/bodies/{name}"
+            shape = path + "/scaled/shape"
+            color = np.asarray(go.meshColor, dtype=float)
+            mat = mg.MeshLambertMaterial(color=_rgb_int(color))
+            if color.size > 3 and color[3] < 1.0:
+                mat.transparent, mat.opacity = True, float(color[3])
+
+            cmds = []
+            fallback = False
+            prim = _primitive(go.geometry)
+            mesh = None if prim is not None else _mesh_file(go)
+            if prim is not None:
+                g, T = prim
+                cmds += [_set_object(shape, g, mat), _set_transform(shape, T)]
+            elif mesh is not None and self.options.meshes and os.path.isfile(mesh):
+                key = (os.path.abspath(mesh), tuple(color.round(4)), bool(go.overrideMaterial))
+                cmd = self._mesh_command(go, mesh, shape, mat)
+                if key in seen_mesh:
+                    cmd = CloneObject(seen_mesh[key], shape, cmd)
+                else:
+                    seen_mesh[key] = shape
+                cmds.append(cmd)
+            else:
+                g, T, what = _fallback_shape(go.geometry)
+                if mesh is not None and self.options.meshes:
+                    warnings.warn(f"urvm.viz: mesh file '{mesh}' of geometry '{go.name}' "
+                                  f"not found; drawing {what} instead", UserWarning,
+                                  stacklevel=3)
+                    fallback = True
+                elif mesh is None:
+                    warnings.warn(f"urvm.viz: geometry '{go.name}' "
+                                  f"({type(go.geometry).__name__}) cannot be drawn; "
+                                  f"drawing {what} instead", UserWarning, stacklevel=3)
+                    fallback = True
+                fmat = mat
+                if fallback:
+                    fmat = mg.MeshLambertMaterial(color=COLORS["fallback"], opacity=0.6,
+                                                  transparent=True)
+                    self.fallbacks.append(go.name)
+                cmds += [_set_object(shape, g, fmat), _set_transform(shape, T)]
+            scale = np.asarray(go.meshScale, dtype=float)
+            cmds.append(_set_transform(path + "/scaled", _compose(scale=scale)))
+            self._body_cmds += cmds
+            self.bodies.append(_Body(go.name, path, i, fallback))
+
+    @staticmethod
+    def _mesh_command(go, mesh, shape_path, mat):
+        suffix = FsPath(mesh).suffix.lower()
+        if suffix == ".dae":
+            try:
+                from pinocchio.visualize.meshcat_visualizer import DaeMeshGeometry
+            except ImportError:  # pragma: no cover
+                DaeMeshGeometry = None
+            if DaeMeshGeometry is not None:
+                obj = DaeMeshGeometry(mesh)
+                obj.path = _P(shape_path)
+                if go.overrideMaterial:
+                    obj.material = mat
+                return RawCommand(obj.lower())
+            return _set_object(shape_path, mg.DaeMeshGeometry.from_file(mesh), mat)
+        if suffix == ".obj":
+            return _set_object(shape_path, mg.ObjMeshGeometry.from_file(mesh), mat)
+        return _set_object(shape_path, mg.StlMeshGeometry.from_file(mesh), mat)
+
+    def _build_arrows(self) -> list[_Arrow]:
+        o = self.options
+        r = max(0.003, 0.015 * self.arrow_length)
+        arrows = []
+        if o.wrench:
+            arrows.append(_Arrow(f"{ROOT}/wrench/force", "force", 1, r, "commanded force"))
+            arrows.append(_Arrow(f"{ROOT}/wrench/moment", "moment", 2, 0.8 * r,
+                                 "commanded moment"))
+        if o.thrusters:
+            for i in range(len(self.thruster_frame_ids)):
+                arrows.append(_Arrow(f"{ROOT}/thrusters/{i}", "thrust", 1, 0.7 * r,
+                                     f"thruster {i}", i))
+        if o.junctions:
+            for k, arm in enumerate(self.arms):
+                name = _safe(getattr(arm, "name", f"arm{k}"))
+                arrows.append(_Arrow(f"{ROOT}/junction/{k}_{name}/force", "junction_force",
+                                     1, 0.8 * r, f"junction force {name}", k))
+                arrows.append(_Arrow(f"{ROOT}/junction/{k}_{name}/moment", "junction_moment",
+                                     2, 0.7 * r, f"junction moment {name}", k))
+        return arrows
+
+    def world_commands(self, anchor_N=None, *, floor_depth=None, floor_center_N=None,
+                       floor_half_extent=None) -> list:
+        """Commands that place the world: root transform, sea-floor grid, NED triad.
+
+        Parameters
+        ----------
+        anchor_N : array_like, shape (3,), optional
+            m, NED point drawn at the display origin (default: ``options.anchor_N``).
+        floor_depth : float, optional
+            m, NED z of the grid (default: ``options.floor_depth``, else the anchor depth
+            plus 2 system sizes).
+        floor_center_N : array_like, optional
+            m, NED point the grid is centred on (default: the anchor).
+        floor_half_extent : float, optional
+            m, half side of the square grid (default: ``options.floor_half_extent``, else
+            max(10 m, 5 sizes)). The grid has at most 41 lines each way, 1-2-5 spacing.
+        """
+        o = self.options
+        anchor = np.asarray(o.anchor_N if anchor_N is None else anchor_N, dtype=float)
+        if floor_depth is None:
+            floor_depth = o.floor_depth
+        zf = float(anchor[2] + 2.0 * self.size if floor_depth is None else floor_depth)
+        c = anchor if floor_center_N is None else np.asarray(floor_center_N, dtype=float)
+        half = floor_half_extent or o.floor_half_extent or max(10.0, 5.0 * self.size)
+        step = nice_ceil(max(2.0 * half / 40.0, 0.25))
+        half = step * math.ceil(half / step)
+        cx, cy = step * round(c[0] / step), step * round(c[1] / step)
+        ticks = np.arange(-half, half + 0.5 * step, step)
+        seg = []
+        for u in ticks:
+            seg += [[cx + u, cy - half, zf], [cx + u, cy + half, zf],
+                    [cx - half, cy + u, zf], [cx + half, cy + u, zf]]
+        seg = np.asarray(seg, dtype=np.float32).T
+        return [
+            _set_transform(ROOT, X_DN(anchor)),
+            # Sea floor: a square grid of lines in the plane z = floor depth (NED).
+            _set_object(f"{ROOT}/seafloor",
+                        mg.LineSegments(mg.PointsGeometry(seg),
+                                        mg.LineBasicMaterial(color=COLORS["seafloor"]))),
+            # NED triad at the anchor (x north red, y east green, z down blue).
+            _set_object(f"{ROOT}/ned_axes", mg.triad(0.5 * self.size)),
+            _set_transform(f"{ROOT}/ned_axes", _compose(position=anchor)),
+        ]
+
+    def setup_commands(self, *, camera=True, **world) -> list:
+        """Commands that build the whole static scene (once, before any pose).
+
+        Keyword arguments go to :meth:`world_commands`.
+        """
+        o = self.options
+        cmds = [
+            _set_property("/Grid", "visible", False),
+            _set_property("/Axes", "visible", False),
+            _set_property("/Background", "top_color", list(COLORS["background_top"])),
+            _set_property("/Background", "bottom_color", list(COLORS["background_bottom"])),
+        ]
+        cmds += self.world_commands(**world)
+        cmds += self._body_cmds
+        if o.body_axes:
+            cmds.append(_set_object(f"{ROOT}/body_axes", mg.triad(0.6 * self.size)))
+        for a in self.arrows:
+            cmds += _arrow_commands(a)
+        if camera:
+            # Camera offset from the orbit centre (the anchor): aft, starboard and above.
+            # The camera node's frame is meshcat's y-up frame: (x, y, z)_D -> (x, z, -y).
+            d_D = R_DN @ (np.array([-1.6, 2.0, -1.0]) * self.size)
+            cmds.append(_set_property("/Cameras/default/rotated/<object>", "position",
+                                      [float(d_D[0]), float(d_D[2]), float(-d_D[1])]))
+        return cmds
+
+    # -- state -> node properties --------------------------------------------------------
+
+    def node_props(self, q, *, wrench_B=None, thrust=None, junction_wrenches=None,
+                   scales: Scales | None = None) -> dict:
+        """Pose and scale of every moving node for one state.
+
+        Parameters
+        ----------
+        q : array_like, shape (nq,)
+            Pinocchio configuration [x y z qx qy qz qw, joints].
+        wrench_B : array_like, shape (6,), optional
+            Commanded wrench on the vehicle, body frame, about the body origin (N, N·m).
+        thrust : array_like, shape (n_thrusters,), optional
+            Thruster forces (N), along each thruster frame's +x.
+        junction_wrenches : array_like, shape (n_arms, 6), optional
+            Wrench each arm exerts on the vehicle, body frame, about the mount (N, N·m).
+        scales : Scales, optional
+            Arrow scales (default: all 1).
+
+        Returns
+        -------
+        dict
+            ``{node path: {"position": (3,), "quaternion": (4,) xyzw, "scale": (3,)}}``,
+            in NED below :data:`ROOT`; a missing key means "unchanged".
+        """
+        scales = scales or Scales()
+        q = np.asarray(q, dtype=float)
+        model, data = self.model, self.data
+        pin.forwardKinematics(model, data, q)
+        pin.updateFramePlacements(model, data)
+        props: dict[str, dict] = {}
+        if self.vdata is not None:
+            pin.updateGeometryPlacements(model, data, self.visual_model, self.vdata)
+            for b in self.bodies:
+                M = self.vdata.oMg[b.index]
+                props[b.path] = {"position": M.translation.copy(),
+                                 "quaternion": pin.Quaternion(M.rotation).coeffs().copy()}
+        oMb = data.oMi[1]
+        R_NB = oMb.rotation
+        p_NB = oMb.translation.copy()
+        if self.options.body_axes:
+            props[f"{ROOT}/body_axes"] = {"position": p_NB,
+                                          "quaternion": pin.Quaternion(R_NB).coeffs().copy()}
+        zero6 = np.zeros(6)
+        w = zero6 if wrench_B is None else np.asarray(wrench_B, dtype=float)
+        for a in self.arrows:
+            if a.family == "force":
+                origin, vec = p_NB, R_NB @ w[:3]
+            elif a.family == "moment":
+                origin, vec = p_NB, R_NB @ w[3:6]
+            elif a.family == "thrust":
+                i = a.index
+                M = data.oMf[self.thruster_frame_ids[i]]
+                f = 0.0 if thrust is None else float(np.asarray(thrust, dtype=float)[i])
+                origin, vec = M.translation.copy(), f * M.rotation[:, 0]
+            else:
+                k = a.index
+                M = data.oMf[self.arms[k].mount_frame_id]
+                jw = zero6 if junction_wrenches is None else np.asarray(
+                    junction_wrenches, dtype=float)[k]
+                vec = R_NB @ (jw[:3] if a.family == "junction_force" else jw[3:6])
+                origin = M.translation.copy()
+            props.update(self._arrow_props(a, origin, vec, getattr(scales, a.family)))
+        return props
+
+    def _arrow_props(self, a: _Arrow, origin, vec, scale) -> dict:
+        n = float(np.linalg.norm(vec))
+        L = n / scale if n > 0 else 0.0
+        if L > 1e-9:
+            d = vec / n
+            self._last_dir[a.path] = d
+        else:
+            d = self._last_dir.get(a.path, np.array([0.0, 0.0, -1.0]))
+            L = 0.0
+        h = a.head_length
+        s = min(1.0, L / h)
+        ls = max(L - s * h, 1e-6)
+        return {
+            a.path: {"position": np.asarray(origin, dtype=float),
+                     "quaternion": quaternion_from_y_to(d)},
+            a.path + "/shaft": {"scale": np.array([1.0, ls, 1.0])},
+            a.path + "/head": {"position": np.array([0.0, ls, 0.0]),
+                               "scale": np.array([max(s, 1e-6)] * 3)},
+        }
+
+    @staticmethod
+    def transform_commands(props: dict) -> list:
+        """set_transform commands that put the nodes at ``props`` (see :meth:`node_props`)."""
+        return [_set_transform(path, _compose(p.get("position"), p.get("quaternion"),
+                                              p.get("scale")))
+                for path, p in props.items()]
+
+    # -- legend --------------------------------------------------------------------------
+
+    def legend(self, scales: Scales) -> list[tuple[str, str, str]]:
+        """(css colour, label, scale text) for each drawn arrow family and line."""
+        rows = []
+        fam = {a.family for a in self.arrows}
+        text = {
+            "force": ("commanded force", "N/m"),
+            "moment": ("commanded moment (double head)", "N·m/m"),
+            "thrust": ("thruster force", "N/m"),
+            "junction_force": ("arm → vehicle force at mount", "N/m"),
+            "junction_moment": ("arm → vehicle moment at mount (double head)", "N·m/m"),
+        }
+        for k in _ARROW_FAMILIES:
+            if k in fam:
+                label, unit = text[k]
+                rows.append((_css(COLORS[k]), label, f"{getattr(scales, k):g} {unit}"))
+        if self.options.trail:
+            rows.append((_css(COLORS["trail"]), "vehicle path", ""))
+        rows.append((_css(COLORS["seafloor"]), "sea floor grid", ""))
+        if self.fallbacks:
+            rows.append((_css(COLORS["fallback"]), "missing mesh (stand-in)", ""))
+        return rows
+
+
+def trail_command(path: str, points_N) -> object:
+    """A line through ``points_N`` (n, 3) NED points, drawn at node ``path``."""
+    pts = np.asarray(points_N, dtype=np.float32).reshape(-1, 3)
+    if pts.shape[0] == 1:
+        pts = np.vstack([pts, pts])
+    return _set_object(path, mg.Line(mg.PointsGeometry(pts.T.copy()),
+                                     mg.LineBasicMaterial(color=COLORS["trail"])))
