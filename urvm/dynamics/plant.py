@@ -42,6 +42,7 @@ class HydroOptions:
     current_N: tuple[float, float, float] = (0.0, 0.0, 0.0)  # m/s, uniform current in the NED world
     added_mass_scale: float = 1.0  # multiplies every added-mass matrix (controller models)
     damping_scale: float = 1.0  # multiplies every damping matrix (controller models)
+    arm_hydrodynamics: bool = True  # False: arm links get no hydrodynamic force at all (a dry-land arm model)
 
 
 def _coriolis_bilinear(M: np.ndarray) -> np.ndarray:
@@ -176,9 +177,13 @@ class System:
             model.gravity = pin.Motion.Zero()
         self.model = model
         self.data = model.createData()
-        self._t = _HydroTable(system_model.elements, self.options)
+        elements = system_model.elements
+        if not self.options.arm_hydrodynamics:
+            elements = tuple(e for e in elements if e.owner == "vehicle")
+        self._t = _HydroTable(elements, self.options)
         self._arm_fixed = [
-            _HydroTable([system_model.elements[i] for i in arm.fixed_elements], self.options) for arm in system_model.arms
+            _HydroTable([system_model.elements[i] for i in arm.fixed_elements] if self.options.arm_hydrodynamics else [], self.options)
+            for arm in system_model.arms
         ]
         self._zero_v = np.zeros(model.nv)
         self._fext = pin.StdVec_Force()
@@ -393,7 +398,7 @@ class System:
             I = arm.fixed_inertia
             if I.mass > 0:
                 on_arm += (I * (a_B - g_B) + v_B.cross(I * v_B)).vector
-            if arm.fixed_elements:
+            if self._arm_fixed[i].joints:
                 fixed = self._arm_fixed[i]
                 on_arm -= fixed.forces(*self._gather(fixed.joints))[0]
             f, m = -on_arm[:3], -on_arm[3:]
