@@ -13,8 +13,16 @@ from urvm.model.registry import resolve_urdf, shipped_systems, system_files
 
 
 @functools.lru_cache(maxsize=32)
-def _build_cached(vehicle: str, arms: tuple, name: str):
+def _build_cached(vehicle: str, arms: tuple, name: str, stamps: tuple):
+    # ``stamps`` (modification times of the files) only keys the cache: an edited file is reloaded.
     return build(compose(vehicle, [ArmMount(**dict(a)) for a in arms]), name=name)
+
+
+def _stamp(path: str) -> float:
+    try:
+        return Path(path).stat().st_mtime_ns
+    except OSError:
+        return -1.0
 
 
 def _freeze_arm(arm) -> tuple:
@@ -70,7 +78,8 @@ def load_system(name: str | None = None, *, vehicle=None, arms=(), **options) ->
     vehicle = str(resolve_urdf(vehicle))
     frozen = tuple(_freeze_arm(a) for a in arms)
     label = name or Path(vehicle).stem
-    system_model = _build_cached(vehicle, frozen, label)
+    stamps = (_stamp(vehicle),) + tuple(_stamp(dict(a)["urdf"]) for a in frozen)
+    system_model = _build_cached(vehicle, frozen, label, stamps)
     spec = {"name": name, "vehicle": vehicle, "arms": [dict(a) for a in frozen]}
     system = System(system_model, spec=spec)
     return system.with_options(**options) if options else system
