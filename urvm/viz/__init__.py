@@ -1,4 +1,4 @@
-"""Visualisation of urvm systems and results with meshcat.
+"""Visualisation of urvm systems and results.
 
 * :func:`record_replay` writes one self-contained HTML file that plays a result offline.
 * :class:`LiveViewer` streams states to a meshcat server while a simulation runs
@@ -6,24 +6,38 @@
 * :mod:`urvm.viz.meshcat_scene` builds the scene both use (one root transform from the NED
   world to meshcat's z-up display, sea floor, trail, wrench arrows).
 
-This package is the seam behind which meshcat sits: nothing else in urvm imports it.
-See docs/replays.md.
+This package is the seam behind which meshcat sits: nothing else in urvm imports meshcat,
+and the names below are imported on first use, so ``import urvm.viz.figures`` (matplotlib)
+does not load meshcat. See docs/replays.md.
 """
 
 from __future__ import annotations
 
-from .live import LiveViewer
-from .meshcat_scene import COLORS, ROOT, Scales, SceneOptions, UvmsScene, auto_scales
-from .replay import ReplayInfo, record_replay
+import importlib
 
-__all__ = [
-    "COLORS",
-    "LiveViewer",
-    "ROOT",
-    "ReplayInfo",
-    "Scales",
-    "SceneOptions",
-    "UvmsScene",
-    "auto_scales",
-    "record_replay",
-]
+_LAZY = {
+    "LiveViewer": "live",
+    "ReplayInfo": "replay",
+    "record_replay": "replay",
+    "COLORS": "meshcat_scene",
+    "ROOT": "meshcat_scene",
+    "Scales": "meshcat_scene",
+    "SceneOptions": "meshcat_scene",
+    "UvmsScene": "meshcat_scene",
+    "auto_scales": "meshcat_scene",
+}
+
+__all__ = sorted(_LAZY)
+
+
+def __getattr__(name):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'urvm.viz' has no attribute '{name}'")
+    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))

@@ -61,19 +61,24 @@ def _start_server(timeout: float):
 
     threading.Thread(target=pump, daemon=True, name="meshcat-server-stdout").start()
     zmq_url = web_url = None
+    timed_out = object()
     deadline = time.monotonic() + timeout
     while zmq_url is None or web_url is None:
         left = deadline - time.monotonic()
         try:
-            line = lines.get(timeout=max(left, 0.0)) if left > 0 else None
+            line = lines.get(timeout=left) if left > 0 else timed_out
         except queue.Empty:
-            line = None
-        if line is None:
+            line = timed_out
+        if line is None or line is timed_out:
+            code = proc.poll()
+            if line is None:  # stdout closed: the server is exiting, let it report its code
+                with contextlib.suppress(subprocess.TimeoutExpired):
+                    code = proc.wait(timeout=1.0)
+            why = (f"exited with code {code}" if code is not None
+                   else f"did not start within {timeout:g} s")
             _stop_server(proc, None)
             err.seek(0)
             tail = err.read().decode("utf-8", "replace")[-2000:]
-            why = (f"exited with code {proc.returncode}" if proc.returncode is not None
-                   and left > 0 else f"did not start within {timeout:g} s")
             err.close()
             raise RuntimeError(f"the meshcat server {why}. {tail}".strip())
         if line.startswith("zmq_url="):

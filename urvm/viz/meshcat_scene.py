@@ -41,15 +41,19 @@ from pathlib import Path as FsPath
 import numpy as np
 import pinocchio as pin
 
-import meshcat.geometry as mg
-from meshcat.commands import SetObject, SetProperty, SetTransform
-from meshcat.path import Path
+with warnings.catch_warnings():  # meshcat 0.3.2 imports a module pyzmq deprecates
+    warnings.filterwarnings("ignore", message="zmq.eventloop.ioloop is deprecated",
+                            category=DeprecationWarning)
+    import meshcat.geometry as mg
+    from meshcat.commands import SetObject, SetProperty, SetTransform
+    from meshcat.path import Path
 
 __all__ = [
     "ROOT",
     "COLORS",
     "R_DN",
     "Scales",
+    "SceneOptions",
     "UvmsScene",
     "X_DN",
     "auto_scales",
@@ -503,9 +507,10 @@ class UvmsScene:
         self.options = options or SceneOptions()
         self.model = system.model
         self.visual_model = getattr(system, "visual_model", None)
-        if self.model.njoints < 2 or self.model.joints[1].shortname() != "JointModelFreeFlyer":
+        first = self.model.joints[1].shortname() if self.model.njoints > 1 else "no joint"
+        if first != "JointModelFreeFlyer":
             raise ValueError("urvm.viz expects a model whose first joint is a free flyer "
-                             f"(the vehicle body frame); got '{self.model.joints[1].shortname()}'")
+                             f"(the vehicle body frame); got {first}")
         self.data = self.model.createData()
         self.vdata = (pin.GeometryData(self.visual_model)
                       if self.visual_model is not None else None)
@@ -573,38 +578,41 @@ class UvmsScene:
                 mat.transparent, mat.opacity = True, float(color[3])
 
             cmds = []
-            fallback = False
             prim = _primitive(go.geometry)
             mesh = None if prim is not None else _mesh_file(go)
+            problem = None  # why the geometry is drawn as a stand-in
             if prim is not None:
                 g, T = prim
                 cmds += [_set_object(shape, g, mat), _set_transform(shape, T)]
             elif mesh is not None and self.options.meshes and os.path.isfile(mesh):
-                key = (os.path.abspath(mesh), tuple(color.round(4)), bool(go.overrideMaterial))
-                cmd = self._mesh_command(go, mesh, shape, mat)
-                if key in seen_mesh:
-                    cmd = CloneObject(seen_mesh[key], shape, cmd)
+                try:
+                    cmd = self._mesh_command(go, mesh, shape, mat)
+                except Exception as e:  # noqa: BLE001 - unreadable mesh or texture
+                    problem = f"mesh file '{mesh}' of geometry '{go.name}' cannot be read ({e})"
                 else:
-                    seen_mesh[key] = shape
-                cmds.append(cmd)
-            else:
+                    key = (os.path.abspath(mesh), tuple(color.round(4)),
+                           bool(go.overrideMaterial))
+                    if key in seen_mesh:
+                        cmd = CloneObject(seen_mesh[key], shape, cmd)
+                    else:
+                        seen_mesh[key] = shape
+                    cmds.append(cmd)
+            elif mesh is not None and self.options.meshes:
+                problem = f"mesh file '{mesh}' of geometry '{go.name}' not found"
+            elif mesh is None:
+                problem = (f"geometry '{go.name}' ({type(go.geometry).__name__}) "
+                           "cannot be drawn")
+            if not cmds:  # a stand-in: warned about, unless meshes=False asked for boxes
                 g, T, what = _fallback_shape(go.geometry)
-                if mesh is not None and self.options.meshes:
-                    warnings.warn(f"urvm.viz: mesh file '{mesh}' of geometry '{go.name}' "
-                                  f"not found; drawing {what} instead", UserWarning,
-                                  stacklevel=3)
-                    fallback = True
-                elif mesh is None:
-                    warnings.warn(f"urvm.viz: geometry '{go.name}' "
-                                  f"({type(go.geometry).__name__}) cannot be drawn; "
-                                  f"drawing {what} instead", UserWarning, stacklevel=3)
-                    fallback = True
                 fmat = mat
-                if fallback:
+                if problem is not None:
+                    warnings.warn(f"urvm.viz: {problem}; drawing {what} instead",
+                                  UserWarning, stacklevel=3)
                     fmat = mg.MeshLambertMaterial(color=COLORS["fallback"], opacity=0.6,
                                                   transparent=True)
                     self.fallbacks.append(go.name)
                 cmds += [_set_object(shape, g, fmat), _set_transform(shape, T)]
+            fallback = problem is not None
             scale = np.asarray(go.meshScale, dtype=float)
             cmds.append(_set_transform(path + "/scaled", _compose(scale=scale)))
             self._body_cmds += cmds

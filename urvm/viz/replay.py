@@ -291,14 +291,12 @@ def record_replay(system, result, path, *, fps=30.0, meshes=True, actuation="aut
                         junctions=bool(has_junction), trail=trail, body_axes=body_axes,
                         anchor_N=anchor, floor_depth=floor_depth, arrow_length=arrow_length)
     scene = UvmsScene(system, opts, q_ref=qk[0])
-    full = {
-        "wrench_B": _col(result, "wrench_body", len(np.asarray(result.t).reshape(-1)), 6)
-        if draw_wrench else None,
-        "thrust": np.asarray(result.thrust, dtype=float) if draw_thr else None,
-        "junction_wrenches": np.asarray(result.junction_wrenches, dtype=float)
-        if has_junction else None,
-    }
-    sc = auto_scales(scene.arrow_length, given=scales, **full)
+    n = np.asarray(result.t).size  # the scales come from every sample, not the key frames
+    sc = auto_scales(
+        scene.arrow_length, given=scales,
+        wrench_B=_col(result, "wrench_body", n, 6) if draw_wrench else None,
+        thrust=_col(result, "thrust", n) if draw_thr else None,
+        junction_wrenches=_col(result, "junction_wrenches", n, 6) if has_junction else None)
 
     # Node properties at every frame.
     frames = []
