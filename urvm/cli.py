@@ -111,7 +111,12 @@ def cmd_simulate(args) -> int:
             if len(values) > system.n_joints:
                 raise UrvmError(f"--torque has {len(values)} values but the system has {system.n_joints} joints")
             torque[: len(values)] = values
-        result = simulate(system, args.duration, dt=args.dt, joint_torque=torque, progress=progress)
+        viewer = _live_viewer(system) if args.meshcat else None
+        try:
+            result = simulate(system, args.duration, dt=args.dt, joint_torque=torque, progress=progress, callback=viewer.update if viewer else None)
+        finally:
+            if viewer is not None:
+                viewer.close()
         summary = {
             "system": system.name,
             "duration_s": args.duration,
@@ -135,6 +140,15 @@ def cmd_simulate(args) -> int:
             if key not in ("meta",):
                 print(f"{key}: {value}")
     return 0
+
+
+def _live_viewer(system):
+    """A meshcat server started headless; prints its URL and never waits for a browser."""
+    from urvm.viz.live import LiveViewer
+
+    viewer = LiveViewer(system, every=5)
+    print(f"meshcat live view: open {viewer.url}", file=sys.stderr)
+    return viewer
 
 
 def _write_replay(result, path) -> None:
@@ -196,6 +210,7 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--out", help="write run.npz and summary.json here")
     sim.add_argument("--json", action="store_true", help="print the summary as JSON on stdout")
     sim.add_argument("--replay", metavar="HTML", help="write a meshcat replay of the run")
+    sim.add_argument("--meshcat", action="store_true", help="stream the run to a headless meshcat server (prints its URL)")
     sim.add_argument("--quiet", action="store_true", help="no progress display")
     sim.set_defaults(func=cmd_simulate)
 

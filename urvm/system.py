@@ -87,7 +87,7 @@ def load_system(name: str | None = None, *, vehicle=None, arms=(), **options) ->
 
 def system_from_spec(spec: dict) -> System:
     """Rebuild a System from ``System.spec`` (as stored in a saved result)."""
-    if spec.get("name") and not spec.get("vehicle"):
+    if spec.get("name") in shipped_systems():
         return load_system(spec["name"])
     return load_system(vehicle=spec["vehicle"], arms=[dict(a) for a in spec.get("arms", [])])
 
