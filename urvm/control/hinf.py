@@ -7,8 +7,11 @@ which breaks them. The LMI route of Gahinet & Apkarian (1994) needs only that ``
 stabilizable and ``(C2, A)`` detectable, so it solves the paper's problem as posed
 (Soylu, Buckham & Podhorodeski, section 3.4).
 
-Formulation (see ``docs/hinf.md``):
+Formulation (details, and what was verified, in ``docs/hinf.md``):
 
+0. *Scaling.* ``D22`` is set to zero (and put back on the controller at the end), the
+   control and measurement channels are scaled to unit norm (free: ``u`` and ``y`` are
+   internal to the loop) and the states are balanced by a diagonal similarity.
 1. *Optimal level.* The elimination (projection) form of the bounded real lemma
    (Gahinet & Apkarian 1994, Theorem 4.3) in the gamma-scaled form, linear in
    ``(R, S, gamma)``::
@@ -17,15 +20,25 @@ Formulation (see ``docs/hinf.md``):
        [N21 0; 0 I]' [A'S + SA  SB1  C1' ; B1'S  -gI  D11' ; C1  D11  -gI] [N21 0; 0 I] < 0
        [R  I; I  S] >= 0
 
-   with ``N12`` a basis of ker [B2' D12'] and ``N21`` one of ker [C2 D21]. Only two symmetric
-   n x n matrices and gamma are unknown.
-2. *Centring.* At ``gamma_design = gamma_margin * gamma_opt`` the same LMIs are solved
-   again for the (R, S) that leave the largest margin, so that ``I - S R`` is well
-   conditioned.
-3. *Reconstruction.* With ``X = S`` and ``Y = R`` fixed, the change-of-variables LMI of
-   Scherer, Gahinet & Chilali (1997) is linear in the controller variables
-   ``(Ahat, Bhat, Chat, Dhat)``; its solution gives the full-order controller through
-   ``M N' = I - X Y``.
+   with ``N12`` a basis of ker [B2' D12'] and ``N21`` one of ker [C2 D21]: only two
+   symmetric n x n matrices and gamma are unknown (343 scalars for the paper's 18 states).
+   The states are then changed so that the solution is balanced (``R = S = Sigma``).
+2. *Reconstruction* at ``gamma_design = gamma_margin * gamma_opt``, cheapest first. With
+   ``X = S`` and ``Y = R`` the change-of-variables LMI of Scherer, Gahinet & Chilali (1997)
+   is affine in ``(Ahat, Bhat, Chat, Dhat)``. ``Ahat`` appears in one off-diagonal block
+   only, so the LMI splits into a state-feedback half in ``(Chat, Dhat)`` and a filter half
+   in ``Bhat``, each solved in closed form (Iwasaki & Skelton 1994), and ``Ahat`` follows
+   from a Schur complement ("explicit", no solver). If that fails the numerical checks, the
+   two halves are solved as one small SDP ("controller-sdp"), and failing that X, Y and
+   the controller variables are re-solved at the analytic centre of the LMIs at
+   ``gamma_design`` ("centring-sdp"). The controller follows from ``N M' = I - X Y``.
+3. *Check.* Every candidate controller is connected to the original plant; it is kept only
+   if the closed loop is internally stable and its H-infinity norm is at most
+   ``gamma_design``. Otherwise the next route, then a larger margin (1.05, 1.2, 1.5).
+
+A pole region ``Re(s) < -alpha`` (Chilali & Gahinet 1996) needs the controller variables
+in the same LMI, so it uses the dense change-of-variables form (X, Y, Ahat, Bhat, Chat,
+Dhat), which is several times slower.
 
 The achieved level ``gamma`` that is reported is the H-infinity norm of the closed loop
 built from the returned controller and the *original* plant (Bruinsma & Steinbuch 1990),
@@ -39,6 +52,8 @@ C. Scherer, P. Gahinet, M. Chilali, "Multiobjective output-feedback control via 
 optimization", IEEE Trans. Automat. Control 42 (1997) 896-911.
 M. Chilali, P. Gahinet, "H-infinity design with pole placement constraints: an LMI
 approach", IEEE Trans. Automat. Control 41 (1996) 358-367.
+T. Iwasaki, R. E. Skelton, "All controllers for the general H-infinity control problem:
+LMI existence conditions and state space formulas", Automatica 30 (1994) 1307-1317.
 N. A. Bruinsma, M. Steinbuch, "A fast algorithm to compute the H-infinity norm of a
 transfer function matrix", Systems & Control Letters 14 (1990) 287-293.
 """
@@ -99,6 +114,11 @@ class SynthesisReport:
         elimination form).
     formulation : str
         ``"elimination"`` or ``"change-of-variables"`` (used when a pole region is asked).
+    reconstruction : str
+        How the controller was obtained from the LMI solution: ``"explicit"`` (closed
+        form, no solver), ``"controller-sdp"``, ``"centring-sdp"``, or with a pole region
+        ``"change-of-variables-optimum"`` (the solution of the optimal-level problem) and
+        ``"change-of-variables"`` (a second, centred, solve at ``gamma_design``).
     gamma_opt : float
         Optimal level of the LMI problem (a numerical lower bound of the achievable norm).
     gamma_design : float
@@ -116,8 +136,10 @@ class SynthesisReport:
     fallback_reason : str or None
         Why it did.
     failed_condition : str or None
-        The condition that failed; ``None`` on success (a failure raises, with the same
-        text in :class:`~urvm.errors.SynthesisError`).
+        The attempts that failed before the one that succeeded (a lower margin, a cheaper
+        reconstruction route), ``None`` if the first attempt passed. When every attempt
+        fails, :func:`hinfsyn_lmi` raises :class:`~urvm.errors.SynthesisError` with this
+        text instead.
     pole_region : float or None
         ``alpha`` of the constraint ``Re(s) < -alpha`` on the closed-loop poles, if asked.
     """
@@ -129,6 +151,7 @@ class SynthesisReport:
     order: int
     n_lmi_variables: int
     formulation: str
+    reconstruction: str
     gamma_opt: float
     gamma_design: float
     gamma: float
@@ -179,6 +202,20 @@ class _Plant:
     @property
     def p2(self) -> int:
         return self.C2.shape[0]
+
+    def scale_io(self, su: np.ndarray, sy: np.ndarray) -> "_Plant":
+        """The plant seen through ``u = diag(su) u_new`` and ``y_new = diag(sy) y``."""
+        return _Plant(
+            A=self.A,
+            B1=self.B1,
+            B2=self.B2 * su[None, :],
+            C1=self.C1,
+            C2=self.C2 * sy[:, None],
+            D11=self.D11,
+            D12=self.D12 * su[None, :],
+            D21=self.D21 * sy[:, None],
+            D22=self.D22 * sy[:, None] * su[None, :],
+        )
 
     def transform(self, T: np.ndarray) -> "_Plant":
         """The same plant in the states ``x_new = T^-1 x``."""
@@ -530,16 +567,21 @@ class _SolveLog:
     fallback_used: bool = False
     fallback_reason: str | None = None
 
-    def solve(self, prob, what: str, rtol: float | None = None) -> None:
-        """Solve ``prob``; on failure of the primary solver, try the fallback."""
+    def solve(self, prob, what: str, rtol: float | None = None, verify=None) -> None:
+        """Solve ``prob``; on failure of the primary solver, try the fallback.
+
+        ``verify()``, if given, checks the returned point and gives ``None`` or the reason
+        it is not acceptable (a solver can claim "optimal_inaccurate" for garbage).
+        """
         import cvxpy as cp
 
         rtol = self.rtol if rtol is None else rtol
-
         ok = ("optimal", "optimal_inaccurate")
         attempts = [self.solver] + ([self.fallback] if self.fallback else [])
         errors = []
         for i, name in enumerate(attempts):
+            if errors and errors[-1].endswith(": infeasible"):
+                break  # a certificate of infeasibility, not a solver failure
             t0 = time.perf_counter()
             try:
                 with warnings.catch_warnings():
@@ -549,6 +591,10 @@ class _SolveLog:
             except (cp.error.SolverError, ValueError, ZeroDivisionError) as exc:
                 status = f"solver error: {exc}".strip()
             self.solve_time += time.perf_counter() - t0
+            if status in ok and verify is not None:
+                bad = verify()
+                if bad:
+                    status = f"{status} but {bad}"
             if status in ok:
                 self.status = status
                 if i > 0:
@@ -558,7 +604,7 @@ class _SolveLog:
                     self.fallback_reason = f"{attempts[0]} failed on the {what} ({errors[0]})"
                 return
             errors.append(f"{name}: {status}")
-        if all("infeasible" in e for e in errors):
+        if all(e.endswith(": infeasible") or e.endswith(": infeasible_inaccurate") for e in errors):
             raise SynthesisError(f"the {what} is infeasible ({'; '.join(errors)})")
         raise SynthesisError(f"the LMI solver failed on the {what} ({'; '.join(errors)})")
 
@@ -649,18 +695,20 @@ def _cov_region_lmi(p: _Plant, X, Y, Ah, Bh, Ch, Dh, alpha: float):
 
 
 def _split_coupling(X: np.ndarray, Y: np.ndarray):
-    """``N``, ``M`` with ``N M' = I - X Y`` (balanced by an SVD)."""
+    """``N``, ``M`` with ``N M' = I - X Y``, balanced by an SVD."""
     n = X.shape[0]
     U, sv, Vh = np.linalg.svd(np.eye(n) - X @ Y)
-    if sv[-1] <= 1e-12 * max(1.0, sv[0]):
+    if sv[-1] <= 1e-13 * max(1.0, sv[0]):
         raise SynthesisError("I - X Y is singular: the controller cannot be reconstructed")
     sq = np.sqrt(sv)
     return U * sq[None, :], Vh.T * sq[None, :]
 
 
 def _recover_controller(p: _Plant, X, Y, Ah, Bh, Ch, Dh):
-    """Controller from the change of variables (Scherer, Gahinet & Chilali 1997, Eq. 36).
+    """Controller from the change of variables (Scherer, Gahinet & Chilali 1997, section IV).
 
+    ``X`` is the top-left block of the closed-loop Lyapunov matrix, ``Y`` that of its
+    inverse, ``N M' = I - X Y``, and
     ``Ahat = N AK M' + N BK C2 Y + X B2 CK M' + X (A + B2 DK C2) Y``,
     ``Bhat = N BK + X B2 DK``, ``Chat = CK M' + DK C2 Y``, ``Dhat = DK``.
     """
@@ -673,53 +721,17 @@ def _recover_controller(p: _Plant, X, Y, Ah, Bh, Ch, Dh):
     return AK, BK, CK, DK
 
 
-def _lyapunov_cl(R: np.ndarray, S: np.ndarray) -> np.ndarray:
-    """Closed-loop Lyapunov matrix ``X_cl`` with top-left ``S`` and inverse top-left ``R``.
-
-    ``X_cl [R; M'] = [I; 0]`` and ``X_cl [I; 0] = [S; N']`` with ``N M' = I - S R``
-    (Gahinet & Apkarian 1994, Lemma 6.2).
-    """
-    N, M = _split_coupling(S, R)
-    W = -N.T @ R @ np.linalg.inv(M).T
-    return _sym(np.block([[S, N], [N.T, _sym(W)]]))
-
-
-def _basic_lmi(p: _Plant, Xcl: np.ndarray, gamma: float):
-    """``Psi + Gamma Theta Lambda + (.)'`` < 0: the closed-loop bounded real lemma with
-    ``X_cl`` fixed, affine in ``Theta = [[AK, BK], [CK, DK]]`` (Gahinet & Apkarian 1994,
-    Eq. 3.6-3.9, full order)."""
-    n, m1, m2, p1, p2 = p.n, p.m1, p.m2, p.p1, p.p2
-    Z = np.zeros
-    A0 = sla.block_diag(p.A, Z((n, n)))
-    B0 = np.vstack([p.B1, Z((n, m1))])
-    C0 = np.hstack([p.C1, Z((p1, n))])
-    Bb = np.block([[Z((n, n)), p.B2], [np.eye(n), Z((n, m2))]])
-    Cb = np.block([[Z((n, n)), np.eye(n)], [p.C2, Z((p2, n))]])
-    D12b = np.hstack([Z((p1, n)), p.D12])
-    D21b = np.vstack([Z((n, m1)), p.D21])
-    Psi = np.block(
-        [
-            [A0.T @ Xcl + Xcl @ A0, Xcl @ B0, C0.T],
-            [B0.T @ Xcl, -gamma * np.eye(m1), p.D11.T],
-            [C0, p.D11, -gamma * np.eye(p1)],
-        ]
-    )
-    Gam = np.vstack([Xcl @ Bb, Z((m1, n + m2)), D12b])
-    Lam = np.hstack([Cb, D21b, Z((n + p2, p1))])
-    return _sym(Psi), Gam, Lam
-
-
 def _explicit_theta(Psi: np.ndarray, Gam: np.ndarray, Lam: np.ndarray):
     """A solution of ``Psi + Gam Theta Lam + (Gam Theta Lam)' < 0`` in closed form.
 
     Iwasaki & Skelton (1994), all-solutions formula with ``L = 0`` and ``R^-1 = mu I``:
-    ``Theta = -mu Gam' Phi Lam' (Lam Phi Lam')^-1``, ``Phi = (mu Gam Gam' - Psi)^-1 > 0``.
-    Several ``mu`` above the smallest admissible one are tried; the most negative result
-    is kept.
+    ``Theta = -mu Gam' Phi Lam' (Lam Phi Lam')^-1`` with
+    ``Phi = (mu Gam Gam' - Psi)^-1 > 0``. A few ``mu`` above the smallest admissible one
+    are tried and the most negative result kept.
 
     Returns
     -------
-    Theta : array
+    Theta : array or None
     lam_max : float
         Largest eigenvalue of the resulting left-hand side (negative on success).
     """
@@ -731,22 +743,126 @@ def _explicit_theta(Psi: np.ndarray, Gam: np.ndarray, Lam: np.ndarray):
         return None, np.inf
     Mm = T11 - T12 @ np.linalg.solve(T22, T12.T) if T22.size else T11
     Si = 1.0 / sv[:r]
-    mu_min = max(float(np.linalg.eigvalsh(Si[:, None] * Mm * Si[None, :]).max()), 0.0)
-    mu_ref = max(mu_min, 1e-12 * np.abs(Psi).max() / max(sv[0] ** 2, 1e-300))
+    mu_min = max(float(np.linalg.eigvalsh(_sym(Si[:, None] * Mm * Si[None, :])).max()), 0.0)
+    mu_ref = max(mu_min, 1e-12 * np.abs(Psi).max() / sv[0] ** 2)
     best, best_lam = None, np.inf
-    for f in (1.5, 3.0, 10.0, 100.0):
+    for f in (1.2, 2.0, 5.0, 20.0, 100.0):
         mu = f * mu_ref
         try:
-            Phi = np.linalg.inv(mu * Gam @ Gam.T - Psi)
-            LPL = Lam @ Phi @ Lam.T
-            Theta = -mu * Gam.T @ Phi @ Lam.T @ np.linalg.pinv(LPL, rcond=1e-13, hermitian=True)
+            Phi = np.linalg.inv(_sym(mu * Gam @ Gam.T - Psi))
+            LPL = _sym(Lam @ Phi @ Lam.T)
+            Theta = -mu * Gam.T @ Phi @ Lam.T @ np.linalg.pinv(LPL, rcond=1e-14, hermitian=True)
         except np.linalg.LinAlgError:
             continue
         GTL = Gam @ Theta @ Lam
-        lam = float(np.linalg.eigvalsh(Psi + GTL + GTL.T).max())
+        lam = float(np.linalg.eigvalsh(_sym(Psi + GTL + GTL.T)).max())
         if lam < best_lam:
             best, best_lam = Theta, lam
     return best, best_lam
+
+
+def _half_matrices(p: _Plant, X, Y, Bh, Ch, Dh, gamma, bmat):
+    """The two halves of the change-of-variables LMI once ``Ahat`` is eliminated.
+
+    The change-of-variables LMI in the blocks (Y-side n, X-side n, w m1, z p1) contains
+    ``Ahat`` only in the (X-side, Y-side) block; by the projection lemma it has a solution
+    ``Ahat`` iff both principal sub-blocks without one of the two sides are negative:
+
+    ``H1(Chat, Dhat)``: ``[[AY + YA' + B2 Chat + (.)', B1 + B2 Dhat D21, (C1 Y + D12 Chat)'],
+    [., -g I, Dcl'], [., ., -g I]]`` (the state-feedback half) and
+    ``H2(Bhat, Dhat)``: ``[[XA + A'X + Bhat C2 + (.)', X B1 + Bhat D21, (C1 + D12 Dhat C2)'],
+    [., -g I, Dcl'], [., ., -g I]]`` (the filter half), with
+    ``Dcl = D11 + D12 Dhat D21``. Built with ``bmat``: ``np.block`` for numbers, ``cp.bmat`` for cvxpy expressions.
+    """
+    Ip1, Im1 = np.eye(p.p1), np.eye(p.m1)
+    Dcl = p.D11 + p.D12 @ Dh @ p.D21
+    M11 = p.A @ Y + p.B2 @ Ch
+    B1c = p.B1 + p.B2 @ Dh @ p.D21
+    C1y = p.C1 @ Y + p.D12 @ Ch
+    H1 = bmat([[M11 + M11.T, B1c, C1y.T], [B1c.T, -gamma * Im1, Dcl.T], [C1y, Dcl, -gamma * Ip1]])
+    M22 = X @ p.A + Bh @ p.C2
+    XB = X @ p.B1 + Bh @ p.D21
+    C1c = p.C1 + p.D12 @ Dh @ p.C2
+    H2 = bmat([[M22 + M22.T, XB, C1c.T], [XB.T, -gamma * Im1, Dcl.T], [C1c, Dcl, -gamma * Ip1]])
+    return _sym(H1), _sym(H2)
+
+
+def _a_hat(p: _Plant, X, Y, Bh, Ch, Dh, gamma):
+    """The central ``Ahat``: it zeroes the off-diagonal block of the Schur complement.
+
+    ``Ahat = -(A + B2 Dhat C2)' + P2c Pcc^-1 P1c'`` where ``P1c``, ``P2c`` are the rows of
+    the two sides against the (w, z) blocks and ``Pcc = [[-g I, Dcl'], [Dcl, -g I]]``.
+    """
+    Dcl = p.D11 + p.D12 @ Dh @ p.D21
+    P1c = np.hstack([p.B1 + p.B2 @ Dh @ p.D21, (p.C1 @ Y + p.D12 @ Ch).T])
+    P2c = np.hstack([X @ p.B1 + Bh @ p.D21, (p.C1 + p.D12 @ Dh @ p.C2).T])
+    Pcc = np.block([[-gamma * np.eye(p.m1), Dcl.T], [Dcl, -gamma * np.eye(p.p1)]])
+    return -(p.A + p.B2 @ Dh @ p.C2).T + P2c @ np.linalg.solve(Pcc, P1c.T)
+
+
+def _controller_variables_explicit(p: _Plant, X, Y, gamma):
+    """``(Ahat, Bhat, Chat, Dhat)`` from X, Y with no solver.
+
+    ``(Chat, Dhat)`` solve the state-feedback half ``H1`` (basic LMI with
+    ``Gamma = [B2; 0; D12]``, ``Lambda = [[I, 0, 0], [0, D21, 0]]``), then ``Bhat`` the
+    filter half ``H2`` with that ``Dhat`` (``Gamma = [I; 0; 0]``,
+    ``Lambda = [C2, D21, 0]``); that is always solvable, as its projection does not depend
+    on ``Dhat``. Then :func:`_a_hat`.
+    """
+    n, m1, m2, p1, p2 = p.n, p.m1, p.m2, p.p1, p.p2
+    Z = np.zeros
+    Psi1, _ = _half_matrices(p, X, Y, Z((n, p2)), Z((m2, n)), Z((m2, p2)), gamma, np.block)
+    Gam1 = np.vstack([p.B2, Z((m1, m2)), p.D12])
+    Lam1 = np.block([[np.eye(n), Z((n, m1)), Z((n, p1))], [Z((p2, n)), p.D21, Z((p2, p1))]])
+    Th1, lam1 = _explicit_theta(Psi1, Gam1, Lam1)
+    if Th1 is None or not lam1 < 0:
+        raise SynthesisError("the state-feedback half has no explicit solution")
+    Ch, Dh = Th1[:, :n], Th1[:, n:]
+    _, Psi2 = _half_matrices(p, X, Y, Z((n, p2)), Ch, Dh, gamma, np.block)
+    Gam2 = np.vstack([np.eye(n), Z((m1 + p1, n))])
+    Lam2 = np.hstack([p.C2, p.D21, Z((p2, p1))])
+    Bh, lam2 = _explicit_theta(Psi2, Gam2, Lam2)
+    if Bh is None or not lam2 < 0:
+        raise SynthesisError("the filter half has no explicit solution")
+    return _a_hat(p, X, Y, Bh, Ch, Dh, gamma), Bh, Ch, Dh
+
+
+def _controller_variables_sdp(p: _Plant, X, Y, gamma, log: _SolveLog):
+    """``(Ahat, Bhat, Chat, Dhat)`` from X, Y through one small SDP (both halves, the
+    largest common margin), then :func:`_a_hat`."""
+    import cvxpy as cp
+
+    n, m2, p2 = p.n, p.m2, p.p2
+    Bh = cp.Variable((n, p2))
+    Ch = cp.Variable((m2, n))
+    Dh = cp.Variable((m2, p2))
+    t = cp.Variable()
+    H1, H2 = _half_matrices(p, X, Y, Bh, Ch, Dh, gamma, cp.bmat)
+    cons = [H1 << -t * np.eye(H1.shape[0]), H2 << -t * np.eye(H2.shape[0]), t <= gamma]
+    log.solve(cp.Problem(cp.Maximize(t), cons), f"controller LMI at gamma = {gamma:.6g}", rtol=1e-6)
+    if t.value is None or not t.value > 0:
+        raise SynthesisError(f"the controller LMI has no strict solution at gamma = {gamma:.6g}")
+    Bv, Cv, Dv = Bh.value, Ch.value, Dh.value
+    return _a_hat(p, X, Y, Bv, Cv, Dv, gamma), Bv, Cv, Dv
+
+
+def _centre_sdp(p: _Plant, gamma, log: _SolveLog, tau: float):
+    """X, Y and the controller variables at ``gamma``: the analytic centre (zero
+    objective) of both halves and the coupling, with ``trace(X + Y) <= tau``."""
+    import cvxpy as cp
+
+    n, m2, p2 = p.n, p.m2, p.p2
+    X = cp.Variable((n, n), symmetric=True)
+    Y = cp.Variable((n, n), symmetric=True)
+    Bh = cp.Variable((n, p2))
+    Ch = cp.Variable((m2, n))
+    Dh = cp.Variable((m2, p2))
+    H1, H2 = _half_matrices(p, X, Y, Bh, Ch, Dh, gamma, cp.bmat)
+    cons = [H1 << 0, H2 << 0, _coupling(Y, X, n) >> 0, cp.trace(X) + cp.trace(Y) <= tau]
+    log.solve(cp.Problem(cp.Minimize(0), cons), f"centring problem at gamma = {gamma:.6g}", rtol=1e-6)
+    Xv, Yv = _sym(X.value), _sym(Y.value)
+    Bv, Cv, Dv = Bh.value, Ch.value, Dh.value
+    return Xv, Yv, (_a_hat(p, Xv, Yv, Bv, Cv, Dv, gamma), Bv, Cv, Dv)
 
 
 # --------------------------------------------------------------------------------------
@@ -760,39 +876,52 @@ def _margin(p: _Plant) -> float:
     return 1e-9 * max(1.0, *sizes)
 
 
-def _elimination_optimum(p: _Plant, log: _SolveLog, gamma_fixed: float | None = None):
-    """Stage 1: minimal gamma (or feasibility at ``gamma_fixed``) of the elimination LMIs.
+def _elimination_residual(p: _Plant, R, S, gamma) -> float:
+    """Worst violation of the elimination LMIs at ``(R, S, gamma)``, relative to the size
+    of their entries (0 when they hold)."""
+    import cvxpy as cp
 
-    Returns ``(gamma, R, S)``.
-    """
+    L1, L2 = _elimination_lmis(p, cp.Constant(R), cp.Constant(S), gamma)
+    C = np.block([[R, np.eye(p.n)], [np.eye(p.n), S]])
+    worst = 0.0
+    for Mx, sign in ((L1.value, 1.0), (L2.value, 1.0), (C, -1.0)):
+        lam = np.linalg.eigvalsh(_sym(sign * Mx)).max()
+        worst = max(worst, lam / max(1.0, np.abs(Mx).max()))
+    return worst
+
+
+def _elimination_optimum(p: _Plant, log: _SolveLog):
+    """Stage 1: the minimal gamma of the elimination LMIs; returns ``(gamma, R, S)``."""
     import cvxpy as cp
 
     n, eps = p.n, _margin(p)
     R = cp.Variable((n, n), symmetric=True)
     S = cp.Variable((n, n), symmetric=True)
-    g = cp.Variable() if gamma_fixed is None else gamma_fixed
+    g = cp.Variable()
     L1, L2 = _elimination_lmis(p, R, S, g)
     cons = [
         L1 << -eps * np.eye(L1.shape[0]),
         L2 << -eps * np.eye(L2.shape[0]),
         _coupling(R, S, n) >> 0,
+        g >= 0,
     ]
-    if gamma_fixed is None:
-        prob = cp.Problem(cp.Minimize(g), cons)
-        log.solve(prob, "optimal-level problem (elimination LMIs)")
-        return float(g.value), _sym(R.value), _sym(S.value)
-    prob = cp.Problem(cp.Minimize(0), cons)
-    log.solve(prob, f"feasibility problem at gamma = {gamma_fixed:.6g}")
-    return gamma_fixed, _sym(R.value), _sym(S.value)
+
+    def verify():
+        if R.value is None or g.value is None:
+            return "returned no point"
+        bad = _elimination_residual(p, _sym(R.value), _sym(S.value), float(g.value))
+        return f"the LMIs are violated by {bad:.2g} (relative)" if bad > 1e-6 else None
+
+    log.solve(cp.Problem(cp.Minimize(g), cons), "optimal-level problem (elimination LMIs)", verify=verify)
+    return float(g.value), _sym(R.value), _sym(S.value)
 
 
 def _solution_balancing(R: np.ndarray, S: np.ndarray):
     """State transformation ``T`` that makes ``T^-1 R T^-T = T' S T = Sigma`` diagonal.
 
     ``Sigma^2`` are the eigenvalues of ``R S`` (>= 1 by the coupling constraint); returns
-    ``(T, diag(Sigma))``. This is
-    the balancing of balanced truncation, applied to the LMI solution: both unknowns get
-    the same, square-rooted, spread in the coordinates where the next problems are solved.
+    ``(T, diag(Sigma))``. This is the balancing of balanced truncation applied to the LMI
+    solution: both unknowns get the same, square-rooted, spread.
     """
     lam, V = np.linalg.eigh(_sym(R))
     floor = 1e-12 * max(lam.max(), 1e-300)
@@ -802,63 +931,55 @@ def _solution_balancing(R: np.ndarray, S: np.ndarray):
     return (Lr @ U) / np.sqrt(sig)[None, :], sig
 
 
-def _elimination_centre(p: _Plant, gamma: float, log: _SolveLog, rho: float):
-    """Stage 2: (R, S) at ``gamma`` with the largest common margin of the three LMIs."""
+def _elimination_margins(p: _Plant, R, S, gamma) -> tuple[float, float]:
+    """``-lambda_max`` of the two elimination LMIs at ``(R, S, gamma)`` (> 0: strict)."""
     import cvxpy as cp
 
-    n = p.n
-    R = cp.Variable((n, n), symmetric=True)
-    S = cp.Variable((n, n), symmetric=True)
-    t = cp.Variable()
-    L1, L2 = _elimination_lmis(p, R, S, gamma)
-    cons = [
-        L1 << -t * np.eye(L1.shape[0]),
-        L2 << -t * np.eye(L2.shape[0]),
-        _coupling(R, S, n) >> t * np.eye(2 * n),
-        R << rho * np.eye(n),
-        S << rho * np.eye(n),
-    ]
-    prob = cp.Problem(cp.Maximize(t), cons)
-    log.solve(prob, f"centring problem at gamma = {gamma:.6g}", rtol=1e-5)
-    if t.value is None or not t.value > 0:
-        raise SynthesisError(f"no strictly feasible (R, S) at gamma = {gamma:.6g}")
-    return _sym(R.value), _sym(S.value), float(t.value)
+    L1, L2 = _elimination_lmis(p, cp.Constant(R), cp.Constant(S), gamma)
+    return -float(np.linalg.eigvalsh(L1.value).max()), -float(np.linalg.eigvalsh(L2.value).max())
 
 
-def _controller_explicit(p: _Plant, R, S, gamma: float):
-    """Stage 3: the controller from (R, S) in closed form (no solver)."""
-    Xcl = _lyapunov_cl(R, S)
-    Psi, Gam, Lam = _basic_lmi(p, Xcl, gamma)
-    Theta, lam = _explicit_theta(Psi, Gam, Lam)
-    if Theta is None or not lam < 0:
-        raise SynthesisError(f"the explicit controller formula failed at gamma = {gamma:.6g}")
-    n = p.n
-    return Theta[:n, :n], Theta[:n, n:], Theta[n:, :n], Theta[n:, n:]
+def _strictify(p: _Plant, R, S, gamma):
+    """Make the coupling of an optimal-level solution strict, for reuse at ``gamma``.
+
+    At ``gamma`` above the optimum the two elimination LMIs hold with margins ``m1, m2``;
+    ``R + dR I`` and ``S + dS I`` with ``dR = m1 / (4 (2|A| + 2|C1|))`` and
+    ``dS = m2 / (4 (2|A| + 2|B1|))`` keep them strict (the perturbation of each is at most
+    a quarter of its margin) and push ``[R, I; I, S]`` away from singular, so that
+    ``I - S R`` can be inverted. Raises :class:`SynthesisError` when ``(R, S)`` cannot be
+    reused (no margin, or a coupling that is violated rather than tight).
+    """
+    m1, m2 = _elimination_margins(p, R, S, gamma)
+    if not (m1 > 0 and m2 > 0):
+        raise SynthesisError(f"the optimal-level solution is not strictly feasible at gamma = {gamma:.6g}")
+    nA = np.linalg.norm(p.A, 2)
+    dR = 0.25 * m1 / (2 * nA + 2 * np.linalg.norm(p.C1, 2) + 1e-300)
+    dS = 0.25 * m2 / (2 * nA + 2 * np.linalg.norm(p.B1, 2) + 1e-300)
+    R1, S1 = R + dR * np.eye(p.n), S + dS * np.eye(p.n)
+    _, sig = _solution_balancing(R1, S1)
+    if not sig.min() > 1.0 + 1e-9:
+        raise SynthesisError("the coupling [R, I; I, S] of the optimal-level solution is violated")
+    return R1, S1
 
 
-def _controller_lmi(p: _Plant, R, S, gamma: float, log: _SolveLog):
-    """Stage 3, solver route: controller variables with X = S, Y = R fixed (an LMI)."""
-    import cvxpy as cp
-
-    n, m2, p2 = p.n, p.m2, p.p2
-    X, Y = _sym(np.asarray(S)), _sym(np.asarray(R))
-    Ah = cp.Variable((n, n))
-    Bh = cp.Variable((n, p2))
-    Ch = cp.Variable((m2, n))
-    Dh = cp.Variable((m2, p2))
-    t = cp.Variable()
-    L = _cov_hinf_lmi(p, X, Y, Ah, Bh, Ch, Dh, gamma)
-    prob = cp.Problem(cp.Maximize(t), [L << -t * np.eye(L.shape[0]), t <= gamma])
-    log.solve(prob, f"controller LMI at gamma = {gamma:.6g}", rtol=1e-5)
-    if t.value is None or not t.value > 0:
-        raise SynthesisError(f"the controller LMI is infeasible at gamma = {gamma:.6g}")
-    return _recover_controller(p, X, Y, Ah.value, Bh.value, Ch.value, Dh.value)
+def _io_scaling(p: _Plant):
+    """Scalings of u and y (free: they do not change the achievable level) that give the
+    columns of [B2; D12] and the rows of [C2, D21] unit norm."""
+    su = np.linalg.norm(np.vstack([p.B2, p.D12]), axis=0)
+    sy = np.linalg.norm(np.hstack([p.C2, p.D21]), axis=1)
+    su = 1.0 / np.where(su > 0, su, 1.0)
+    sy = 1.0 / np.where(sy > 0, sy, 1.0)
+    return su, sy
 
 
-def _change_of_variables(p: _Plant, log: _SolveLog, alpha: float | None, gamma_fixed: float | None, rho: float):
+def _change_of_variables(p: _Plant, log: _SolveLog, alpha: float | None, gamma_fixed: float | None, tau: float):
     """Dense formulation: X, Y and the controller variables together, optionally with the
-    pole region ``Re(s) < -alpha``. Minimizes gamma, or at ``gamma_fixed`` maximizes the
-    margin and returns the controller."""
+    pole region ``Re(s) < -alpha``.
+
+    Minimizes gamma (``gamma_fixed=None``), or at ``gamma_fixed`` finds the analytic
+    centre (with ``trace(X + Y) <= tau``). Returns ``(gamma, thunk)`` where ``thunk()``
+    reconstructs the controller from the solution (it may raise when the coupling is
+    singular at the optimum)."""
     import cvxpy as cp
 
     n, m2, p2 = p.n, p.m2, p.p2
@@ -868,26 +989,24 @@ def _change_of_variables(p: _Plant, log: _SolveLog, alpha: float | None, gamma_f
     Bh = cp.Variable((n, p2))
     Ch = cp.Variable((m2, n))
     Dh = cp.Variable((m2, p2))
-    if gamma_fixed is None:
-        g, t = cp.Variable(), _margin(p)
-    else:
-        g, t = gamma_fixed, cp.Variable()
+    eps = _margin(p)
+    g = cp.Variable() if gamma_fixed is None else gamma_fixed
     L = _cov_hinf_lmi(p, X, Y, Ah, Bh, Ch, Dh, g)
-    cons = [L << -t * np.eye(L.shape[0]), _coupling(Y, X, n) >> t * np.eye(2 * n)]
+    cons = [L << -eps * np.eye(L.shape[0]), _coupling(Y, X, n) >> 0]
     if alpha is not None:
         Lr = _cov_region_lmi(p, X, Y, Ah, Bh, Ch, Dh, alpha)
-        cons.append(Lr << -t * np.eye(2 * n))
+        cons.append(Lr << -eps * np.eye(2 * n))
     if gamma_fixed is None:
-        prob = cp.Problem(cp.Minimize(g), cons)
+        prob = cp.Problem(cp.Minimize(g), cons + [g >= 0])
         log.solve(prob, "optimal-level problem (change-of-variables LMIs)")
-        return float(g.value), None
-    cons += [X << rho * np.eye(n), Y << rho * np.eye(n), t <= gamma_fixed]
-    prob = cp.Problem(cp.Maximize(t), cons)
-    log.solve(prob, f"change-of-variables problem at gamma = {gamma_fixed:.6g}", rtol=1e-5)
-    if t.value is None or not t.value > 0:
-        raise SynthesisError(f"no strictly feasible solution at gamma = {gamma_fixed:.6g}")
-    ctrl = _recover_controller(p, _sym(X.value), _sym(Y.value), Ah.value, Bh.value, Ch.value, Dh.value)
-    return gamma_fixed, ctrl
+        g_out = float(g.value)
+    else:
+        cons.append(cp.trace(X) + cp.trace(Y) <= tau)
+        prob = cp.Problem(cp.Minimize(0), cons)
+        log.solve(prob, f"change-of-variables problem at gamma = {gamma_fixed:.6g}", rtol=1e-6)
+        g_out = gamma_fixed
+    vals = [_sym(X.value), _sym(Y.value), Ah.value, Bh.value, Ch.value, Dh.value]
+    return g_out, lambda: _recover_controller(p, *vals)
 
 
 def _absorb_d22(AK, BK, CK, DK, D22):
@@ -913,6 +1032,13 @@ def _absorb_d22(AK, BK, CK, DK, D22):
 def _design_margins(gamma_margin: float) -> list[float]:
     """Levels tried for the controller, as ratios to the optimum: the asked one first."""
     return sorted({gamma_margin, max(gamma_margin, 1.05), max(gamma_margin, 1.2), max(gamma_margin, 1.5)})
+
+
+def _attempts(pole_region):
+    """Reconstruction routes, cheapest first."""
+    if pole_region is not None:
+        return ("change-of-variables-optimum", "change-of-variables")
+    return ("explicit", "controller-sdp", "centring-sdp")
 
 
 # --------------------------------------------------------------------------------------
@@ -961,7 +1087,7 @@ def hinfsyn_lmi(
     gamma_margin : float
         The controller is built at ``gamma_design = gamma_margin * gamma_opt`` (default
         1.02) so that its closed loop keeps a numerical margin; the achieved norm lies in
-        ``[gamma_opt, gamma_design)``. If no controller passes the closed-loop check at
+        ``[gamma_opt, gamma_design]``. If no controller passes the closed-loop check at
         that level, 1.05, 1.2 and 1.5 are tried in turn (the report says which was used).
     gamma : float, optional
         Sub-optimal synthesis: skip the minimization and build a controller at this
@@ -971,8 +1097,9 @@ def hinfsyn_lmi(
         (Chilali & Gahinet 1996). Uses the larger change-of-variables formulation, with
         one Lyapunov matrix for both constraints (so gamma is an upper bound).
     balance : bool
-        Scale the plant's states before handing it to the solver (recommended): a
-        diagonal balancing first, then the balancing of the first LMI solution.
+        Scale the plant before handing it to the solver (recommended): a diagonal state
+        balancing and unit-norm control and measurement channels first, then the
+        balancing of the first LMI solution.
 
     Returns
     -------
@@ -1016,85 +1143,123 @@ def hinfsyn_lmi(
     if reason is not None:
         log.fallback_used, log.fallback_reason = True, reason
 
-    # Design for D22 = 0 on a scaled plant. A state similarity leaves the controller's
-    # input and output alone, so only D22 needs undoing afterwards.
-    p = _Plant(p0.A, p0.B1, p0.B2, p0.C1, p0.C2, p0.D11, p0.D12, p0.D21, np.zeros_like(p0.D22))
-    if balance:
-        t = balance_states(p.A, np.hstack([p.B1, p.B2]), np.vstack([p.C1, p.C2]))
-        p = p.transform(np.diag(t))
+    p, su, sy = _scaled_design_plant(p0, balance)
     n = p.n
 
-    # Stage 1: the optimal level (or feasibility at the given level), then re-scale the
-    # states so that the LMI solution is balanced.
-    g_opt, R0, S0 = _elimination_optimum(p, log, gamma_fixed=gamma)
+    # Stage 1: the optimal level, then the states in which that solution is balanced.
+    g_opt, R0, S0 = _elimination_optimum(p, log)
+    _check_level(gamma, g_opt, None)
+    T, _ = _solution_balancing(R0, S0)
     if balance:
-        T, sig = _solution_balancing(R0, S0)
         p = p.transform(T)
-        rho = 10.0 * max(1.0, float(sig.max()))  # bound on R, S in these coordinates
-    else:
-        rho = 10.0 * max(1.0, float(np.abs(R0).max()), float(np.abs(S0).max()))
-    n_vars = n * (n + 1) + (1 if gamma is None else 0)
-    formulation = "elimination"
+        Ti = np.linalg.inv(T)
+        R0, S0 = _sym(Ti @ R0 @ Ti.T), _sym(T.T @ S0 @ T)
+    tau = 20.0 * (np.trace(R0) + np.trace(S0))
+    n_vars = n * (n + 1) + 1
+    formulation, from_optimum = "elimination", None
     if pole_region is not None:
         formulation = "change-of-variables"
-        n_vars = n * (n + 1) + n * n + n * p.p2 + p.m2 * n + p.m2 * p.p2 + (1 if gamma is None else 0)
-        if gamma is None:
-            g_opt = _change_of_variables(p, log, pole_region, None, rho=0.0)[0]
+        n_vars += n * n + n * p.p2 + p.m2 * n + p.m2 * p.p2
+        g_opt, from_optimum = _change_of_variables(p, log, pole_region, None, tau)
+        _check_level(gamma, g_opt, pole_region)
+
+    def build(route: str, g_design: float):
+        """Controller matrices of the design plant by one reconstruction route."""
+        if route in ("explicit", "controller-sdp"):
+            R1, S1 = _strictify(p, R0, S0, g_design)
+            if route == "explicit":
+                return _recover_controller(p, S1, R1, *_controller_variables_explicit(p, S1, R1, g_design))
+            return _recover_controller(p, S1, R1, *_controller_variables_sdp(p, S1, R1, g_design, log))
+        if route == "centring-sdp":
+            X, Y, hat = _centre_sdp(p, g_design, log, tau)
+            return _recover_controller(p, X, Y, *hat)
+        if route == "change-of-variables-optimum":
+            return from_optimum()
+        return _change_of_variables(p, log, pole_region, g_design, tau)[1]()
 
     failures = []
-    for mg in [1.0] if gamma is not None else _design_margins(gamma_margin):
+    for mg in [gamma / g_opt] if gamma is not None else _design_margins(gamma_margin):
         g_design = mg * g_opt
-        try:
-            if pole_region is None:
-                R, S, _ = _elimination_centre(p, g_design, log, rho=rho)
-                try:
-                    AK, BK, CK, DK = _controller_explicit(p, R, S, g_design)
-                except SynthesisError:
-                    AK, BK, CK, DK = _controller_lmi(p, R, S, g_design, log)
-            else:
-                AK, BK, CK, DK = _change_of_variables(p, log, pole_region, g_design, rho=rho)[1]
-        except SynthesisError as exc:
-            failures.append(f"at {mg:g} x gamma_opt: {exc}")
-            continue
-        AK, BK, CK, DK = _absorb_d22(AK, BK, CK, DK, p0.D22)
-        K = control.StateSpace(AK, BK, CK, DK)
-        CL = closed_loop(P, K, nmeas, ncon)
-        poles = np.linalg.eigvals(CL.A)
-        slow = complex(poles[np.argmax(poles.real)])
-        if not slow.real < 0:
-            failures.append(f"at {mg:g} x gamma_opt: the closed loop is unstable (pole at {slow:.4g})")
-            continue
-        if pole_region is not None and not slow.real < -pole_region * (1 - 1e-6):
-            failures.append(f"at {mg:g} x gamma_opt: pole {slow:.4g} is outside Re(s) < -{pole_region}")
-            continue
-        g_cl, w_pk = hinf_norm(CL)
-        if not g_cl <= g_design * (1 + 1e-3):
-            failures.append(
-                f"at {mg:g} x gamma_opt: the closed-loop norm {g_cl:.6g} exceeds the design "
-                f"level {g_design:.6g}"
+        for route in _attempts(pole_region):
+            try:
+                AK, BK, CK, DK = build(route, g_design)
+            except (SynthesisError, np.linalg.LinAlgError) as exc:
+                failures.append(f"{route} at {mg:g} x gamma_opt: {exc}")
+                continue
+            # Undo the u / y scalings, then D22.
+            BK, CK, DK = BK * sy[None, :], su[:, None] * CK, su[:, None] * DK * sy[None, :]
+            K = control.StateSpace(*_absorb_d22(AK, BK, CK, DK, p0.D22))
+            CL, slow, g_cl, w_pk, bad = _judge(P, K, nmeas, ncon, g_design, pole_region)
+            if bad:
+                failures.append(f"{route} at {mg:g} x gamma_opt: {bad}")
+                continue
+            report = SynthesisReport(
+                solver=log.solver,
+                status=log.status,
+                solve_time=log.solve_time,
+                total_time=time.perf_counter() - t_start,
+                order=K.nstates,
+                n_lmi_variables=n_vars,
+                formulation=formulation,
+                reconstruction=route,
+                gamma_opt=g_opt,
+                gamma_design=g_design,
+                gamma=g_cl,
+                peak_frequency=w_pk,
+                max_pole_real=slow.real,
+                slowest_pole=slow,
+                fallback_used=log.fallback_used,
+                fallback_reason=log.fallback_reason,
+                failed_condition="; ".join(failures) or None,
+                pole_region=pole_region,
             )
-            continue
-        report = SynthesisReport(
-            solver=log.solver,
-            status=log.status,
-            solve_time=log.solve_time,
-            total_time=time.perf_counter() - t_start,
-            order=AK.shape[0],
-            n_lmi_variables=n_vars,
-            formulation=formulation,
-            gamma_opt=g_opt,
-            gamma_design=g_design,
-            gamma=g_cl,
-            peak_frequency=w_pk,
-            max_pole_real=slow.real,
-            slowest_pole=slow,
-            fallback_used=log.fallback_used,
-            fallback_reason=log.fallback_reason,
-            failed_condition="; ".join(failures) or None,
-            pole_region=pole_region,
-        )
-        return K, CL, g_cl, report
+            return K, CL, g_cl, report
     raise SynthesisError("no controller passed the closed-loop check: " + "; ".join(failures))
+
+
+def _scaled_design_plant(p0: _Plant, balance: bool):
+    """The plant the LMIs are solved on: D22 = 0, unit-norm control and measurement
+    channels, balanced states. Returns ``(p, su, sy)`` with ``u = su * u_new`` and
+    ``y_new = sy * y``; the level is the same as that of ``p0``."""
+    p = _Plant(p0.A, p0.B1, p0.B2, p0.C1, p0.C2, p0.D11, p0.D12, p0.D21, np.zeros_like(p0.D22))
+    su, sy = np.ones(p.m2), np.ones(p.p2)
+    if balance:
+        su, sy = _io_scaling(p)
+        p = p.scale_io(su, sy)
+        t = balance_states(p.A, np.hstack([p.B1, p.B2]), np.vstack([p.C1, p.C2]))
+        p = p.transform(np.diag(t))
+    return p, su, sy
+
+
+def _check_level(gamma, g_opt: float, pole_region) -> None:
+    """Raise when a requested sub-optimal level is below the optimal one."""
+    if gamma is None or gamma >= g_opt * (1 - 1e-6):
+        return
+    where = "" if pole_region is None else f" with the poles in Re(s) < -{pole_region}"
+    raise SynthesisError(
+        f"no controller achieves gamma = {gamma:.6g}{where}: the optimal level is {g_opt:.6g} "
+        "(the bounded-real LMIs are infeasible below it)"
+    )
+
+
+def _judge(P, K, nmeas: int, ncon: int, g_design: float, pole_region):
+    """Closed-loop check of a candidate controller on the original plant.
+
+    Returns ``(CL, slowest_pole, gamma, peak_frequency, failure)``; ``failure`` is
+    ``None`` when the loop is internally stable, inside the pole region if any, and its
+    H-infinity norm is at most the design level.
+    """
+    CL = closed_loop(P, K, nmeas, ncon)
+    poles = np.linalg.eigvals(CL.A)
+    slow = complex(poles[np.argmax(poles.real)])
+    if not slow.real < 0:
+        return CL, slow, np.inf, np.nan, f"the closed loop is unstable (pole at {slow:.4g})"
+    if pole_region is not None and not slow.real < -pole_region * (1 - 1e-6):
+        return CL, slow, np.nan, np.nan, f"pole {slow:.4g} is outside Re(s) < -{pole_region}"
+    g_cl, w_pk = hinf_norm(CL)
+    if not g_cl <= g_design * (1 + 1e-3):
+        return CL, slow, g_cl, w_pk, f"the closed-loop norm {g_cl:.6g} exceeds the design level {g_design:.6g}"
+    return CL, slow, g_cl, w_pk, None
 
 
 def reduce_controller(K, order: int, P=None, nmeas: int | None = None, ncon: int | None = None):

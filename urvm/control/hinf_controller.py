@@ -9,7 +9,9 @@ Design (the paper's sections 2.2 and 3.2-3.4):
 3. the controller is synthesized by LMIs (:func:`~urvm.control.hinf.hinfsyn_lmi`), ``u = K e``
    with ``e = r - y`` (python-control's ``hinfsyn`` / lower-LFT convention, so the loop is
    negative feedback with ``r = eta_d`` and ``y = eta``);
-4. ``K`` is discretized at the control period by the bilinear (Tustin) transform.
+4. the modes of ``K`` faster than ``1/dt`` are removed by singular perturbation
+   (:func:`residualize_fast`), and ``K`` is discretized at the control period by the bilinear
+   (Tustin) transform; :func:`sampled_loop_radius` checks the sampled loop with the lag.
 
 At run time the controller outputs ``tau = tau_0 + u``: ``tau_0 = g(0)`` is the hover trim of
 the linearization (the input about which Eq. 2 is written), ``u`` the output of the discrete
@@ -21,6 +23,7 @@ uses for its outer loop.
 from __future__ import annotations
 
 import functools
+import logging
 import warnings
 from dataclasses import dataclass
 
@@ -33,7 +36,12 @@ from urvm.control.linearize import linearize
 from urvm.control.vehicle_model import VehicleModel
 from urvm.errors import ControllerError
 
-__all__ = ["HinfController", "HinfDesign", "design_hinf", "discretize", "ControllerRateWarning"]
+__all__ = [
+    "HinfController", "HinfDesign", "design_hinf", "design_hinf_cached", "discretize", "residualize_fast",
+    "sampled_loop_radius", "ControllerRateWarning",
+]
+
+_log = logging.getLogger(__name__)
 
 #: Thruster time constant of the paper's case study (section 4.1), s.
 PAPER_THRUSTER_LAG = 0.07
@@ -134,6 +142,77 @@ def discretize(K: control.StateSpace, dt: float, method: str = "tustin") -> cont
     return control.c2d(K, dt, method=method)
 
 
+def residualize_fast(K: control.StateSpace, omega_max: float) -> tuple[control.StateSpace, int]:
+    """Remove the modes of ``K`` faster than ``omega_max`` by singular perturbation.
+
+    The state space is split by an ordered real Schur form into the modes with
+    ``|s| <= omega_max`` and the rest, the two blocks are decoupled (Sylvester equation), and
+    the fast block is replaced by its steady state ``x_f = -A_f^-1 B_f e``: the DC gain is kept
+    exactly and the response below ``omega_max`` nearly so (Kokotovic, Khalil & O'Reilly,
+    *Singular Perturbation Methods in Control*, ch. 1; MATLAB's ``modred(..., 'MatchDC')``).
+
+    Returns
+    -------
+    (control.StateSpace, int)
+        The reduced controller and the number of modes removed.
+    """
+    import scipy.linalg as sla
+
+    A, B, C, D = (np.asarray(M, dtype=float) for M in (K.A, K.B, K.C, K.D))
+    n = A.shape[0]
+    if n == 0:
+        return K, 0
+    T, Z, n_s = sla.schur(A, output="real", sort=lambda re, im: abs(complex(re, im)) <= omega_max)
+    if n_s == n:
+        return K, 0
+    T11, T12, T22 = T[:n_s, :n_s], T[:n_s, n_s:], T[n_s:, n_s:]
+    Q = sla.solve_sylvester(T11, -T22, -T12) if n_s else np.zeros((0, n - n_s))
+    V = Z @ np.block([[np.eye(n_s), Q], [np.zeros((n - n_s, n_s)), np.eye(n - n_s)]])
+    Vi = np.linalg.inv(V)
+    Bt, Ct = Vi @ B, C @ V
+    Af, Bf, Cf = T22, Bt[n_s:], Ct[:, n_s:]
+    D_r = D - Cf @ np.linalg.solve(Af, Bf)
+    reduced = control.StateSpace(T11, Bt[:n_s], Ct[:, :n_s], D_r)
+    return reduced, n - n_s
+
+
+def sampled_loop_radius(G: control.StateSpace, K_d: control.StateSpace, *, actuator_time_constant: float | None = None,
+                        inner_gain: np.ndarray | None = None) -> float:
+    """Spectral radius of the sampled-data loop: ``G`` held by ZOH, the lag, and ``K_d`` on ``e = -y``.
+
+    The plant ``G`` (continuous, wrench to pose) gets a first-order actuator lag per input
+    (``actuator_time_constant``, s) and is discretized exactly (ZOH) at ``K_d.dt``; an
+    optional static inner feedback ``u_inner = -inner_gain x`` on G's state (the linearized
+    sliding-mode loop) adds to the controller's output. Below 1: the linearized loop as it
+    runs (sampled, held, lagged) is stable.
+    """
+    import scipy.linalg as sla
+
+    dt = float(K_d.dt)
+    A, B, C = (np.asarray(M, dtype=float) for M in (G.A, G.B, G.C))
+    n, m = B.shape
+    T = actuator_time_constant
+    if T is not None and T > 0:
+        # x_a' = (u - x_a) / T, plant driven by x_a
+        Aa = np.block([[A, B], [np.zeros((m, n)), -np.eye(m) / T]])
+        Ba = np.vstack([np.zeros((n, m)), np.eye(m) / T])
+        Ca = np.hstack([C, np.zeros((C.shape[0], m))])
+        Fx = np.hstack([np.eye(n), np.zeros((n, m))])
+    else:
+        Aa, Ba, Ca, Fx = A, B, C, np.eye(n)
+    na = Aa.shape[0]
+    E = sla.expm(np.block([[Aa, Ba], [np.zeros((m, na + m))]]) * dt)
+    Ad, Bd = E[:na, :na], E[:na, na:]
+    Ak, Bk, Ck, Dk = (np.atleast_2d(np.asarray(M, dtype=float)) for M in (K_d.A, K_d.B, K_d.C, K_d.D))
+    nk = Ak.shape[0]
+    # u = Ck xk + Dk e - Kin x,   e = -Ca xa
+    Ku = -Dk @ Ca
+    if inner_gain is not None:
+        Ku = Ku - inner_gain @ Fx
+    Acl = np.block([[Ad + Bd @ Ku, Bd @ Ck.reshape(m, nk)], [-Bk.reshape(nk, -1) @ Ca, Ak.reshape(nk, nk)]])
+    return float(np.max(np.abs(np.linalg.eigvals(Acl))))
+
+
 def check_rate(K: control.StateSpace, dt: float, actuator_time_constant: float | None) -> list[str]:
     """Warnings about the control period ``dt`` for the controller ``K`` and the actuator lag."""
     msgs = []
@@ -143,14 +222,6 @@ def check_rate(K: control.StateSpace, dt: float, actuator_time_constant: float |
             f"{actuator_time_constant} s: the thrusters follow each held command completely and the "
             "sampled loop loses the phase margin the design assumed; use dt <= actuator_time_constant"
         )
-    if K.nstates:
-        fastest = float(np.max(np.abs(K.poles())))
-        if fastest * dt > 1.0:
-            msgs.append(
-                f"the controller has a pole at |s| = {fastest:.3g} rad/s, faster than 1/dt = {1 / dt:.3g} rad/s "
-                f"(dt = {dt} s): the discretized controller is distorted near the Nyquist frequency; "
-                "use a shorter dt or reduce the controller"
-            )
     return msgs
 
 
@@ -191,24 +262,65 @@ class HinfController:
         self.eta_d = np.zeros(6) if eta_d is None else np.asarray(eta_d, dtype=float).copy()
         self.design_info = design_info
         self._xe = np.zeros(self._n + 6)
+        self.residualized_modes = 0
+        self.loop_radius = None
         self.reset()
 
     # ------------------------------------------------------------------ construction
     @classmethod
     def from_statespace(cls, K: control.StateSpace, dt: float, *, tau_0=None, eta_d=None, method: str = "tustin",
-                        actuator_time_constant: float | None = PAPER_THRUSTER_LAG, design_info=None) -> "HinfController":
-        """Run a linear controller ``u = K e`` at period ``dt`` (continuous ``K`` is discretized)."""
+                        actuator_time_constant: float | None = PAPER_THRUSTER_LAG, fast_modes: str = "residualize",
+                        design_info=None) -> "HinfController":
+        """Run a linear controller ``u = K e`` at period ``dt`` (a continuous ``K`` is discretized).
+
+        Parameters
+        ----------
+        K : control.StateSpace
+            Continuous or discrete controller, 6 inputs ``e`` (m, rad), 6 outputs (N, N m).
+        dt : float
+            Control period, s.
+        method : {"tustin", "zoh"}
+            Discretization (:func:`discretize`).
+        actuator_time_constant : float or None
+            Thruster lag, s: a :class:`ControllerRateWarning` when ``dt`` exceeds it.
+        fast_modes : {"residualize", "keep"}
+            What to do with the modes of ``K`` faster than ``1/dt`` (which a discretization
+            at ``dt`` cannot represent: Tustin folds them near ``z = -1``): remove them by
+            :func:`residualize_fast` (default; ``residualized_modes`` says how many, and the
+            ``urvm.control.hinf_controller`` logger at INFO level), or keep them (with a
+            :class:`ControllerRateWarning`).
+        """
         if not (np.isfinite(dt) and dt > 0):
             raise ControllerError(f"dt must be a positive number of seconds, got {dt}")
+        if fast_modes not in ("residualize", "keep"):
+            raise ControllerError(f"fast_modes must be 'residualize' or 'keep', got {fast_modes!r}")
+        for msg in check_rate(K, dt, actuator_time_constant):
+            warnings.warn(msg, ControllerRateWarning, stacklevel=3)
+        removed = 0
         if K.isctime():
-            for msg in check_rate(K, dt, actuator_time_constant):
-                warnings.warn(msg, ControllerRateWarning, stacklevel=3)
+            if K.nstates:
+                fastest = float(np.max(np.abs(K.poles())))
+                if fastest * dt > 1.0:
+                    if fast_modes == "residualize":
+                        K, removed = residualize_fast(K, 1.0 / dt)
+                        _log.info(
+                            "the controller had %d modes faster than 1/dt = %.3g rad/s (the fastest at %.3g rad/s, "
+                            "dt = %g s); they were residualized (DC gain kept)", removed, 1 / dt, fastest, dt,
+                        )
+                    else:
+                        warnings.warn(
+                            f"the controller has a pole at |s| = {fastest:.3g} rad/s, faster than 1/dt = {1 / dt:.3g} "
+                            f"rad/s (dt = {dt} s): the discrete controller is distorted near the Nyquist frequency",
+                            ControllerRateWarning, stacklevel=3,
+                        )
             K_d = discretize(K, dt, method)
         else:
             if abs(float(K.dt) - dt) > 1e-12 * dt:
                 raise ControllerError(f"the discrete controller has dt = {K.dt}, not {dt}")
             K_d = K
-        return cls(K_d, tau_0=tau_0, eta_d=eta_d, design_info=design_info)
+        ctrl = cls(K_d, tau_0=tau_0, eta_d=eta_d, design_info=design_info)
+        ctrl.residualized_modes = removed
+        return ctrl
 
     @classmethod
     def design(
@@ -224,6 +336,7 @@ class HinfController:
         method: str = "tustin",
         actuator_time_constant: float | None = PAPER_THRUSTER_LAG,
         eta_d=None,
+        fast_modes: str = "residualize",
         cache: bool = True,
         **lmi_options,
     ) -> "HinfController":
@@ -241,12 +354,22 @@ class HinfController:
         method : {"tustin", "zoh"}
             Discretization of the controller.
         actuator_time_constant : float or None
-            Thruster lag, s, for the rate check (a :class:`ControllerRateWarning` when
-            ``dt`` exceeds it).
+            Thruster lag, s: the rate check (a :class:`ControllerRateWarning` when ``dt``
+            exceeds it) and the sampled-loop check (``loop_radius``).
+        fast_modes : {"residualize", "keep"}
+            Modes of the synthesized controller faster than ``1/dt``
+            (:meth:`from_statespace`).
         cache : bool
             Reuse a synthesis already made in this process for the same plant and options.
         **lmi_options
             Passed to :func:`~urvm.control.hinf.hinfsyn_lmi` (e.g. ``pole_region``).
+
+        Returns
+        -------
+        HinfController
+            With ``design_info`` (gamma, order, report), ``loop_radius`` (spectral radius of
+            the linearized sampled-data loop with the lag; a :class:`ControllerRateWarning`
+            when it is not below 1) and ``residualized_modes``.
 
         Examples
         --------
@@ -259,8 +382,16 @@ class HinfController:
             model = VehicleModel.from_system(system, added_mass_error, damping_error)
         G = linearize(model)
         info = (design_hinf_cached if cache else design_hinf)(G, w_p, w_r, **lmi_options)
-        return cls.from_statespace(info.K, dt, tau_0=model.trim, eta_d=eta_d, method=method,
-                                   actuator_time_constant=actuator_time_constant, design_info=info)
+        ctrl = cls.from_statespace(info.K, dt, tau_0=model.trim, eta_d=eta_d, method=method,
+                                   actuator_time_constant=actuator_time_constant, fast_modes=fast_modes,
+                                   design_info=info)
+        ctrl.loop_radius = sampled_loop_radius(G, ctrl.K_d, actuator_time_constant=actuator_time_constant)
+        if ctrl.loop_radius >= 1.0:
+            warnings.warn(
+                f"the sampled loop of the linearized vehicle with this controller at dt = {dt} s is unstable "
+                f"(spectral radius {ctrl.loop_radius:.6f}); shorten dt", ControllerRateWarning, stacklevel=2,
+            )
+        return ctrl
 
     # ------------------------------------------------------------------ the protocol
     def reset(self) -> None:

@@ -94,6 +94,8 @@ class VehicleModel:
         ``g (sum m_i r_g,i - sum rho V_i r_b,i)``, N m: the restoring moment is ``-m x e_z``.
     arm_config : (n_joints,) array
         The arm joint positions the model is frozen at.
+    include_arms : bool
+        Whether the arms are part of the model (frozen) or left out (the vehicle alone).
     added_mass_error, damping_error : float
         Relative error the model was built with (``system.scaled(1 + error)``); the sliding
         mode controller uses them as its uncertainty bound unless told otherwise.
@@ -118,6 +120,8 @@ class VehicleModel:
     Dlfs_flat: np.ndarray  # block-diagonal forward-speed damping (6 n_e, 6 n_e)
     lfs_select: np.ndarray  # (6 n_e,) the surge component u_e of its own element, per row
     has_lfs: bool
+    include_arms: bool = True
+    arm_restoring_bound: float = 0.0  # N m, bound of the change of the arms' restoring moment
     system: object = None
 
     # ------------------------------------------------------------------ construction
@@ -128,6 +132,7 @@ class VehicleModel:
         added_mass_error: float = 0.2,
         damping_error: float = 0.2,
         arm_config=None,
+        include_arms: bool = True,
     ) -> "VehicleModel":
         """The controller's model of ``system``: added mass and damping off by the given errors.
 
@@ -144,6 +149,11 @@ class VehicleModel:
         arm_config : (n_joints,) array, optional
             Arm joint positions at which the arms are frozen (default: all zero, the paper's
             initial configuration), rad or m.
+        include_arms : bool
+            ``True`` (default): the whole system with the arms frozen. ``False``: the vehicle
+            body alone (no arm link's inertia, added mass, damping, weight or buoyancy), the
+            model to use when the arms' whole effect is fed forward
+            (:class:`~urvm.control.feedforward.CouplingFeedforward`).
 
         Examples
         --------
@@ -172,29 +182,46 @@ class VehicleModel:
             q0[7:] = arm_config
         else:
             arm_config = np.zeros(nj)
-        M = msys.mass_matrix(q0)[:6, :6]
-        M_rigid = msys.with_options(added_mass=False).mass_matrix(q0)[:6, :6]
-        M = 0.5 * (M + M.T)
-        M_A = 0.5 * ((M - M_rigid) + (M - M_rigid).T)
-
         model = msys.model
         data = model.createData()
         pin.computeJointJacobians(model, data, q0)
         pin.updateFramePlacements(model, data)
         opts = msys.options
+        if include_arms:
+            M_RB = msys.with_options(added_mass=False).mass_matrix(q0)[:6, :6]
+            elements = msys.system_model.elements
+            if not getattr(opts, "arm_hydrodynamics", True):  # the plant's dry-arm variant
+                elements = [e for e in elements if e.owner == "vehicle"]
+            mass = float(sum(model.inertias[j].mass for j in range(1, model.njoints)))
+            mass_moment = mass * np.asarray(pin.centerOfMass(model, data, q0))
+        else:
+            # The vehicle body alone: the free flyer's body minus the arm links fixed to it
+            # (an arm's root link belongs to the arm: the junction wrench acts at its mount).
+            body = model.inertias[1]
+            M_RB = body.matrix()
+            mass = float(body.mass)
+            mass_moment = body.mass * np.asarray(body.lever)
+            for arm in msys.arms:
+                M_RB = M_RB - arm.fixed_inertia.matrix()
+                mass -= float(arm.fixed_inertia.mass)
+                mass_moment = mass_moment - arm.fixed_inertia.mass * np.asarray(arm.fixed_inertia.lever)
+            elements = [e for e in msys.system_model.elements if e.owner == "vehicle"]
+        am = float(opts.added_mass) * opts.added_mass_scale
         dmp = float(opts.damping) * opts.damping_scale
+        M_A = np.zeros((6, 6))
         D_lin = np.zeros((6, 6))
         A_rows, Dq_list, Dlfs_list = [], [], []
-        weight = 0.0
         buoy = 0.0
         moment = np.zeros(3)  # sum m r_g - sum rho V r_b (kg m), body frame
         if opts.gravity:
-            com = pin.centerOfMass(model, data, q0)
-            weight = float(sum(model.inertias[j].mass for j in range(1, model.njoints)))
-            moment += weight * np.asarray(com)
-        for e in msys.system_model.elements:
+            moment += mass_moment
+        else:
+            mass = 0.0
+        for e in elements:
             J = pin.getJointJacobian(model, data, e.joint, LOCAL)[:, :6]
             A_e = e.X_ej @ J
+            MA_e = 0.5 * (e.added_mass + e.added_mass.T)
+            M_A += am * A_e.T @ MA_e @ A_e
             D_lin += dmp * A_e.T @ e.linear_damping @ A_e
             if np.any(e.quadratic_damping) or np.any(e.linear_damping_forward_speed):
                 A_rows.append(A_e)
@@ -203,6 +230,9 @@ class VehicleModel:
             if opts.buoyancy:
                 buoy += e.buoyancy_mass
                 moment -= e.buoyancy_mass * data.oMi[e.joint].act(np.asarray(e.cob_j, dtype=float))
+        M_A = 0.5 * (M_A + M_A.T)
+        M = 0.5 * (M_RB + M_RB.T) + M_A
+        weight = mass
         n_e = len(A_rows)
         A_quad = np.vstack(A_rows) if n_e else np.zeros((0, 6))
         Dq_blocks = np.array(Dq_list).reshape(n_e, 6, 6)
@@ -212,6 +242,7 @@ class VehicleModel:
         Dq_flat = block_diag(*Dq_blocks) if n_e else np.zeros((0, 0))
         Dlfs_flat = block_diag(*Dlfs_blocks) if n_e else np.zeros((0, 0))
         lfs_select = np.repeat(np.arange(n_e) * 6, 6)
+        arm_bound = _arm_restoring_bound(msys, data) if include_arms else 0.0
         try:
             M_inv = np.linalg.inv(M)
             np.linalg.cholesky(M)
@@ -222,7 +253,7 @@ class VehicleModel:
             net_weight=(weight - buoy) * GRAVITY, first_moment=GRAVITY * moment, arm_config=arm_config.copy(),
             added_mass_error=float(added_mass_error), damping_error=float(damping_error),
             A_quad=A_quad, Dq_blocks=Dq_blocks, Dq_flat=Dq_flat, Dlfs_flat=Dlfs_flat, lfs_select=lfs_select,
-            has_lfs=bool(np.any(Dlfs_flat)), system=msys,
+            has_lfs=bool(np.any(Dlfs_flat)), include_arms=bool(include_arms), arm_restoring_bound=arm_bound, system=msys,
         )
 
     # ------------------------------------------------------------------ per-step terms
@@ -292,6 +323,42 @@ class VehicleModel:
     def K_restoring(self) -> np.ndarray:
         """Restoring stiffness ``dg/deta`` at ``eta = 0`` (:func:`restoring_stiffness`)."""
         return restoring_stiffness(self.net_weight, self.first_moment)
+
+
+def _arm_restoring_bound(msys, data) -> float:
+    """Bound of how much the arms' restoring moment can change from the frozen configuration, N m.
+
+    A point of an arm link lies within its *reach* ``L`` of the arm's root joint whatever
+    the joints do (``L`` = the chain of joint offsets from the root joint plus the point's offset
+    in its link), so it moves by at most ``2 L``; a weight ``W`` there changes the moment by at most
+    ``2 L |W|``. Weight and buoyancy at the same point are taken together (their net); the
+    force part of the restoring wrench does not depend on the configuration. ``data`` holds the
+    placements at the frozen configuration.
+    """
+    model = msys.model
+    if not msys.arms:
+        return 0.0
+    opts = msys.options
+    total = 0.0
+    for arm in msys.arms:
+        reach = {}
+        for j in arm.joints:  # parents come first in Pinocchio's order
+            parent = model.parents[j]
+            # a root joint's origin is fixed to the vehicle: distances are measured from it
+            reach[j] = reach[parent] + float(np.linalg.norm(model.jointPlacements[j].translation)) if parent in reach else 0.0
+        for j in arm.joints:
+            I = model.inertias[j]
+            w = I.mass if opts.gravity else 0.0
+            points = {}
+            if w > 0:
+                points[tuple(np.round(I.lever, 12))] = w
+            for e in msys.system_model.elements:
+                if e.joint == j and opts.buoyancy and getattr(opts, "arm_hydrodynamics", True) and e.buoyancy_mass > 0:
+                    key = tuple(np.round(e.cob_j, 12))
+                    points[key] = points.get(key, 0.0) - e.buoyancy_mass
+            for p, net in points.items():
+                total += 2.0 * (reach[j] + float(np.linalg.norm(p))) * abs(net) * GRAVITY
+    return total
 
 
 def _cross3(a, b):

@@ -1,0 +1,214 @@
+"""Time the paper's 6x6 mixed-sensitivity H-infinity synthesis end to end.
+
+Plant: the linearized SF 30k / RexROV work-class vehicle (12 states, four integrators; the
+figures of the design notes), the paper's weights w_p = 10 (s + 10)/(1000 s + 1) and
+w_r = s^2/10 (18 states in all). Timed: building the augmented plant plus
+``hinfsyn_lmi`` (checks, scaling, the elimination SDP, the controller reconstruction, and
+the closed-loop analysis). Compared with the dense change-of-variables formulation
+(X, Y, Ahat, Bhat, Chat, Dhat as unknowns) of the same optimal-level problem, and with
+the end-to-end run that adds a pole region (which needs the dense form).
+
+Run from the repository root::
+
+    python -m benchmarks.bench_hinf            # everything (about a minute)
+    python -m benchmarks.bench_hinf --quick    # the elimination route only
+    python -m benchmarks.bench_hinf --quick --references   # plus the tests' reference problems
+
+Target: the end-to-end elimination route in at most 2 s on the 2-core development machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+import warnings
+
+import numpy as np
+
+import control
+
+from urvm.control import hinf
+from urvm.control.hinf import hinfsyn_lmi
+from urvm.control.mixsyn import fossen_linear_model, mixed_sensitivity_plant, paper_weights
+
+try:
+    from benchmarks.machine import header
+except ImportError:  # run as a script from the folder
+    from machine import header
+
+G_ACC = 9.80665  # m/s^2
+
+
+def rexrov_linear_model() -> control.StateSpace:
+    """Linearized RexROV (the same construction as tests/test_hinf_lmi.py): ROS figures
+    turned into FRD, CB 0.3 m above CG, restoring stiffness of Fossen's g(eta)."""
+    m = 1862.87
+    R = np.diag([1.0, -1.0, -1.0])
+    I_ros = np.array([[525.39, 1.44, 33.41], [1.44, 794.20, 2.6], [33.41, 2.6, 691.23]])
+    M_rb = np.block([[m * np.eye(3), np.zeros((3, 3))], [np.zeros((3, 3)), R @ I_ros @ R]])
+    MA = np.array(
+        [
+            [779.79, -6.8773, -103.32, 8.5426, -165.54, -7.8033],
+            [-6.8773, 1222, 51.29, 409.44, -5.8488, 62.726],
+            [-103.32, 51.29, 3659.9, 6.1112, -386.42, 10.774],
+            [8.5426, 409.44, 6.1112, 534.9, -10.027, 21.019],
+            [-165.54, -5.8488, -386.42, -10.027, 842.69, -1.1162],
+            [-7.8033, 62.726, 10.775, 21.019, -1.1162, 224.32],
+        ]
+    )
+    T = np.diag([1.0, -1, -1, 1, -1, -1])
+    M_a = T @ (0.5 * (MA + MA.T)) @ T
+    D = np.diag([74.82, 69.48, 728.4, 268.8, 309.77, 105.0])
+    W, B = m * G_ACC, 1028.0 * G_ACC * 1.83826
+    K = np.zeros((6, 6))
+    K[0, 4], K[1, 3] = W - B, -(W - B)
+    K[3, 3] = K[4, 4] = 0.3 * B
+    return fossen_linear_model(M_rb + M_a, D, K)
+
+
+def reference_problems() -> list[tuple[str, control.StateSpace, int, int, float, str]]:
+    """(name, P, nmeas, ncon, reference level, source) of the problems the tests check."""
+    s = control.tf([1, 0], [1])
+    w_p = (s / 1.5 + 10) / (s + 10 * 1e-4)
+    g = 200 / (10 * s + 1) / (0.05 * s + 1) ** 2
+    A = np.array([[0, 10, 2], [-1, 1, 0], [0, 2, -5]])
+    sgc = control.ss(
+        A,
+        np.array([[1, 0], [0, 1], [1, 0]]),
+        np.array([[1, 0, 0], [0, 0, 0], [0, 1, 0]]),
+        np.array([[0, 0], [0, 1], [2, 0]]),
+    )
+    return [
+        ("S&P Ex. 2.17 design 1", control.augw(g, w_p, control.tf(1, 1)), 1, 1, 1.37, "book (1.365925 SLICOT)"),
+        ("S&P design 1, G + 0.5 (D22 != 0)", control.augw(g + 0.5, w_p, control.tf(1, 1)), 1, 1, 1.152621, "SLICOT"),
+        ("SGC97 Example 7", sgc, 1, 1, 9.508085, "SLICOT"),
+        ("python-control robust_test plant", control.ss(-1, [[1, 1]], [[1], [1]], [[0, 1], [1, 0]]), 1, 1, 0.0, "closed form"),
+        ("1/(s(s+1)), paper weights", mixed_sensitivity_plant(control.ss(1 / (s * (s + 1))), *paper_weights()), 1, 1, float("nan"), "SLICOT fails"),
+    ]
+
+
+def print_references() -> None:
+    """The reference problems: reference level, LMI optimum, achieved level, time."""
+    head = ("problem", "reference", "source", "gamma_opt (LMI)", "gamma (closed loop)", "time [s]", "route")
+    print("| " + " | ".join(head) + " |")
+    print("|" + "---|" * len(head))
+    for name, P, ny, nu, ref, src in reference_problems():
+        t0 = time.perf_counter()
+        K, CL, gam, rep = hinfsyn_lmi(P, ny, nu)
+        dt = time.perf_counter() - t0
+        print(f"| {name} | {ref:.6g} | {src} | {rep.gamma_opt:.6g} | {gam:.6g} | {dt:.2f} | {rep.reconstruction} |")
+    print()
+
+
+def time_elimination(G, repeat: int) -> dict:
+    """End-to-end elimination route, ``repeat`` runs after one warm-up."""
+    w_p, w_r = paper_weights()
+    hinfsyn_lmi(mixed_sensitivity_plant(G, w_p, w_r), 6, 6)  # warm-up: imports, first calls
+    totals, solves, last = [], [], None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        P = mixed_sensitivity_plant(G, w_p, w_r)
+        K, CL, gam, rep = hinfsyn_lmi(P, 6, 6)
+        totals.append(time.perf_counter() - t0)
+        solves.append(rep.solve_time)
+        last = rep
+    return {"totals": totals, "solves": solves, "report": last}
+
+
+def time_dense_optimum(G) -> dict:
+    """The dense change-of-variables optimal-level SDP on the same scaled plant."""
+    P = mixed_sensitivity_plant(G, *paper_weights())
+    p = hinf._partition(P, 6, 6)
+    p = hinf._Plant(p.A, p.B1, p.B2, p.C1, p.C2, p.D11, p.D12, p.D21, np.zeros_like(p.D22))
+    su, sy = hinf._io_scaling(p)
+    p = p.scale_io(su, sy)
+    t = hinf.balance_states(p.A, np.hstack([p.B1, p.B2]), np.vstack([p.C1, p.C2]))
+    p = p.transform(np.diag(t))
+    log = hinf._SolveLog(solver="CLARABEL", fallback=None, rtol=1e-7)
+    t0 = time.perf_counter()
+    g, _ = hinf._change_of_variables(p, log, None, None, tau=0.0)
+    n = p.n
+    n_vars = n * (n + 1) + n * n + n * p.p2 + p.m2 * n + p.m2 * p.p2 + 1
+    return {"total": time.perf_counter() - t0, "solve": log.solve_time, "gamma_opt": g, "n_vars": n_vars, "status": log.status}
+
+
+def time_pole_region(G, alpha: float) -> dict:
+    P = mixed_sensitivity_plant(G, *paper_weights())
+    t0 = time.perf_counter()
+    K, CL, gam, rep = hinfsyn_lmi(P, 6, 6, pole_region=alpha)
+    return {"total": time.perf_counter() - t0, "report": rep}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="time the elimination route only")
+    ap.add_argument("--repeat", type=int, default=5, help="timed runs of the elimination route")
+    ap.add_argument("--alpha", type=float, default=5e-4, help="pole region Re(s) < -alpha [1/s]")
+    ap.add_argument("--references", action="store_true", help="also run the reference problems of the tests")
+    args = ap.parse_args(argv)
+    warnings.simplefilter("ignore", FutureWarning)
+
+    G = rexrov_linear_model()
+    print("H-infinity LMI synthesis, paper's mixed-sensitivity problem on the linearized RexROV")
+    print(header())
+    print()
+    if args.references:
+        print_references()
+    el = time_elimination(G, args.repeat)
+    rep = el["report"]
+    rows = [
+        (
+            "elimination (X, Y, gamma) + explicit controller",
+            f"{min(el['totals']):.2f} / {statistics.median(el['totals']):.2f}",
+            f"{min(el['solves']):.2f}",
+            str(rep.n_lmi_variables),
+            f"{rep.gamma_opt:.4f}",
+            f"{rep.gamma:.4f}",
+            f"{rep.order}",
+            f"{rep.slowest_pole.real:.2e}",
+            rep.reconstruction,
+        )
+    ]
+    if not args.quick:
+        de = time_dense_optimum(G)
+        rows.append(
+            (
+                "dense change of variables, optimal level only",
+                f"{de['total']:.2f}",
+                f"{de['solve']:.2f}",
+                str(de["n_vars"]),
+                f"{de['gamma_opt']:.4f}",
+                "-",
+                "-",
+                "-",
+                de["status"],
+            )
+        )
+        pr = time_pole_region(G, args.alpha)
+        r2 = pr["report"]
+        rows.append(
+            (
+                f"dense, with pole region Re(s) < -{args.alpha:g}, end to end",
+                f"{pr['total']:.2f}",
+                f"{r2.solve_time:.2f}",
+                str(r2.n_lmi_variables),
+                f"{r2.gamma_opt:.4f}",
+                f"{r2.gamma:.4f}",
+                f"{r2.order}",
+                f"{r2.slowest_pole.real:.2e}",
+                r2.reconstruction,
+            )
+        )
+    head = ("formulation", "total [s] (min / median)", "solver [s]", "LMI unknowns", "gamma_opt", "gamma (closed loop)", "order", "slowest pole [1/s]", "route")
+    print("| " + " | ".join(head) + " |")
+    print("|" + "---|" * len(head))
+    for r in rows:
+        print("| " + " | ".join(r) + " |")
+    print()
+    print(f"elimination route, {args.repeat} runs: " + ", ".join(f"{t:.2f}" for t in el["totals"]) + " s; target <= 2 s")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
