@@ -97,7 +97,7 @@ def cmd_simulate(args) -> int:
         from urvm.sim.scenario import load_scenario
 
         scenario = load_scenario(args.scenario, args.set or [])
-        result, metrics = run_scenario(scenario, args.controller, out_dir=out, progress=progress)
+        result, metrics = run_scenario(scenario, args.controller, out_dir=out, progress=lambda what, done, total: progress(done, total, what))
         summary = {"scenario": args.scenario, "controller": args.controller, "metrics": metrics, "meta": result.meta}
     else:
         if args.set:
@@ -171,13 +171,76 @@ def cmd_replay(args) -> int:
 def cmd_reproduce(args) -> int:
     from urvm.sim.reproduce import reproduce
 
-    summary = reproduce(Path(args.out), duration=args.duration, progress=Progress("reproduce", enabled=not args.quiet))
+    from urvm.sim.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario, args.set or [])
+    replay = {"all": list(scenario.controllers), "reference": True, "none": None}[args.replay]
+    summary = reproduce(
+        Path(args.out), duration=args.duration, progress=Progress("reproduce", enabled=not args.quiet and not args.json),
+        replay=replay, scenario=args.scenario, overrides=args.set or (), workers=args.workers,
+    )
     if args.json:
         print(json.dumps(summary, indent=2, default=str))
     else:
         print(f"results in {args.out}: summary.json, report.md, figures/, runs/")
         for line in summary.get("headline", []):
             print(line)
+    return 0
+
+
+# --------------------------------------------------------------------------- validate
+def cmd_validate(args) -> int:
+    from urvm.validation.hinsdale_validate import run_validation
+
+    bar = Progress("validate", enabled=not args.quiet and not args.json)
+    summary = run_validation(
+        data=args.data, trials=args.trial or None, out_dir=Path(args.out), replay=args.replay,
+        progress=lambda name, done, total: bar(done, total, name),
+    )
+    if args.json:
+        print(json.dumps(summary, indent=2, default=str))
+    else:
+        print(f"results in {args.out}: summary.json, report.md, figures")
+        for line in summary.get("headline", []):
+            print(line)
+    return 0
+
+
+# --------------------------------------------------------------------------- campaign
+def cmd_campaign(args) -> int:
+    from urvm.campaign.runner import run_campaign
+
+    bar = Progress("campaign", enabled=not args.quiet)
+
+    def progress(done, total, note=""):
+        if total <= 0:
+            print(note, file=sys.stderr)
+        else:
+            bar(done, total, note)
+
+    table = run_campaign(args.file, Path(args.out), workers=args.workers, scheduler=args.scheduler, progress=progress,
+                         overrides=args.set or ())
+    ok = int((table["status"] == "ok").sum()) if "status" in table else len(table)
+    print(f"{len(table)} runs ({ok} ok) in {Path(args.out) / 'results.parquet'}; report in {Path(args.out) / 'report.md'}")
+    return 0
+
+
+# --------------------------------------------------------------------------- bench
+def cmd_bench(args) -> int:
+    import runpy
+
+    argv = ["benchmarks"] + (["--quick"] if args.quick else []) + (["--json", args.json] if args.json else [])
+    root = Path(__file__).resolve().parent.parent
+    if not (root / "benchmarks" / "__main__.py").is_file():
+        raise UrvmError("the benchmarks/ folder is not in this installation: run from a source checkout (python -m benchmarks)")
+    sys.path.insert(0, str(root))
+    old, sys.argv = sys.argv, argv
+    try:
+        runpy.run_module("benchmarks", run_name="__main__")
+    except SystemExit as exc:
+        return int(exc.code or 0)
+    finally:
+        sys.argv = old
     return 0
 
 
@@ -217,9 +280,37 @@ def build_parser() -> argparse.ArgumentParser:
     rep = sub.add_parser("reproduce", help="the paper's case study end to end")
     rep.add_argument("--out", default="urvm-out", help="output folder (default: urvm-out)")
     rep.add_argument("--duration", type=float, default=None, help="shorten the 60 s scenario (s)")
+    rep.add_argument("--scenario", default="paper", help="scenario to reproduce (default: paper)")
+    rep.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scenario field (repeatable)")
+    rep.add_argument("--replay", choices=("all", "reference", "none"), default="all", help="meshcat replays to write (default: one per run)")
+    rep.add_argument("--workers", type=int, default=2, help="runs in parallel processes (default 2)")
     rep.add_argument("--json", action="store_true", help="print summary.json on stdout")
     rep.add_argument("--quiet", action="store_true")
     rep.set_defaults(func=cmd_reproduce)
+
+    val = sub.add_parser("validate", help="validation against real trials").add_subparsers(dest="dataset", required=True)
+    vh = val.add_parser("hinsdale", help="BlueROV2 + Reach Alpha 5 pool trials (Hinsdale 2023)")
+    vh.add_argument("--data", help="the dataset folder (default: $URVM_HINSDALE_DATA or ../shared/data/hinsdale-2023)")
+    vh.add_argument("--trial", action="append", help="only this trial (repeatable)")
+    vh.add_argument("--out", default="urvm-validation", help="output folder (default: urvm-validation)")
+    vh.add_argument("--json", action="store_true", help="print summary.json on stdout")
+    vh.add_argument("--replay", action="store_true", help="also write meshcat replays")
+    vh.add_argument("--quiet", action="store_true")
+    vh.set_defaults(func=cmd_validate)
+
+    camp = sub.add_parser("campaign", help="Monte-Carlo robustness and parameter sweeps on Dask")
+    camp.add_argument("file", help="a campaign file (YAML/TOML) or a shipped campaign name")
+    camp.add_argument("--out", default="urvm-campaign", help="output folder; rerun to resume (default: urvm-campaign)")
+    camp.add_argument("--workers", type=int, default=None, help="local Dask workers (default: one per core)")
+    camp.add_argument("--scheduler", help="address of an existing Dask scheduler, e.g. tcp://host:8786")
+    camp.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a campaign field")
+    camp.add_argument("--quiet", action="store_true")
+    camp.set_defaults(func=cmd_campaign)
+
+    bench = sub.add_parser("bench", help="run the benchmarks (from a source checkout)")
+    bench.add_argument("--quick", action="store_true")
+    bench.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
+    bench.set_defaults(func=cmd_bench)
 
     rp = sub.add_parser("replay", help="turn a saved result into a self-contained HTML replay")
     rp.add_argument("result", help="a result file (.npz)")
