@@ -210,11 +210,13 @@ def compare_runs(metrics_by_run: dict[str, dict], reference: str) -> dict:
     dict
         ``reference``: the run compared; ``improvements``: other run -> ``{"position_pct",
         "orientation_pct"}`` of ``reference`` over it (section 4.4's 35 / 47 / 49 / 49 % are
-        the values for ``smc`` and ``hinf``); ``feedforward``: base run -> improvement of
+        the values for ``smc`` and ``hinf``); ``improvements_with_feedforward``: the same for
+        ``reference+ff`` over the other ``+ff`` runs; ``feedforward``: base run -> improvement of
         ``base+ff`` over ``base``; ``ranking``: ``{"position": [...], "orientation": [...]}``
         (controlled runs, best first); ``best``: the first of each ranking.
     """
-    out = {"reference": reference if reference in metrics_by_run else None, "improvements": {}, "feedforward": {}}
+    out = {"reference": reference if reference in metrics_by_run else None, "improvements": {},
+           "improvements_with_feedforward": {}, "feedforward": {}}
     if reference in metrics_by_run:
         ref = metrics_by_run[reference]
         for name, m in metrics_by_run.items():
@@ -223,6 +225,14 @@ def compare_runs(metrics_by_run: dict[str, dict], reference: str) -> dict:
             out["improvements"][name] = {
                 f"{w}_pct": improvement(_area(ref, w), _area(m, w)) for w in ("position", "orientation")
             }
+    ref_ff = reference + "+ff"
+    if ref_ff in metrics_by_run:
+        ref = metrics_by_run[ref_ff]
+        for name, m in metrics_by_run.items():
+            if name != ref_ff and name.endswith("+ff"):
+                out["improvements_with_feedforward"][name] = {
+                    f"{w}_pct": improvement(_area(ref, w), _area(m, w)) for w in ("position", "orientation")
+                }
     for name, m in metrics_by_run.items():
         if name.endswith("+ff") and name[:-3] in metrics_by_run:
             base = metrics_by_run[name[:-3]]

@@ -8,7 +8,7 @@ H-infinity, SMC + H-infinity, and each with the coupling feedforward), and write
       report.md             our figures and numbers next to the paper's
       runs/<run>.npz        one time series per run (urvm.sim.result.Result.load)
       runs/<run>.json       that run's metrics
-      fig4_junction_wrench.png ... fig10_error_norms.png
+      figures/fig4_junction_wrench.png ... figures/fig10_error_norms.png
       replays/<run>.html    optional meshcat replays (``replay=``)
 
 Every number in ``summary.json`` and ``report.md`` is computed from the runs; the paper's
@@ -26,6 +26,7 @@ import os
 import platform
 import queue as queue_mod
 import time
+import warnings
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
 
@@ -76,29 +77,92 @@ def _init_worker(q) -> None:
     _QUEUE = q
 
 
-def _worker_progress(what, done, total):
+def _worker_progress(done, total, note):
     if _QUEUE is not None:
-        _QUEUE.put((what, done, total))
+        _QUEUE.put((done, total, note))
+
+
+class _Overall:
+    """One progress for the whole reproduction: the runs' simulated seconds, then the stages.
+
+    Calls ``progress(done, total, note)``; the stages (figures, replays, report) weigh 5 % of
+    the total together, and ``done == total`` exactly once, at the end.
+    """
+
+    def __init__(self, progress, names, duration: float, stages):
+        self.progress = progress
+        self.per_run = {n: 0.0 for n in names}
+        run_total = len(names) * duration
+        self.unit = 0.05 * run_total / max(len(stages), 1)
+        self.total = run_total + self.unit * len(stages)
+        self.stages_done = 0
+
+    def run(self, done, total, note):
+        if self.progress is not None:
+            self.per_run[note] = done
+            self._emit(f"run {note}")
+
+    def stage(self, name: str, finished: bool):
+        if self.progress is not None:
+            self.stages_done += bool(finished)
+            self._emit(name)
+
+    def _emit(self, note):
+        done = sum(self.per_run.values()) + self.stages_done * self.unit
+        self.progress(min(done, self.total), self.total, note)
 
 
 def _run_one(scenario: Scenario, name: str, out_dir: str, make_controller, relay: bool):
     """One run in a worker (or in this process): writes runs/<name>.npz, returns its metrics."""
-    _, metrics = run_scenario(scenario, name, out_dir=out_dir, progress=_worker_progress if relay else None,
-                              make_controller=make_controller)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # kept in the result's meta and listed in report.md
+        _, metrics = run_scenario(scenario, name, out_dir=out_dir, progress=_worker_progress if relay else None,
+                                  make_controller=make_controller)
     return name, metrics
 
 
-def _execute(scenario, names, out_dir, progress, make_controller, workers):
+#: Figures drawn together in one worker (two groups of about equal cost).
+_FIGURE_GROUPS = (("fig4", "fig5", "fig6"), ("fig7", "fig9", "fig10"))
+
+
+def _figures_job(out_dir: str, names: list[str], keys) -> dict[str, str]:
+    """Draw the figures ``keys`` from the saved runs (in a worker or in this process)."""
+    from urvm.viz.figures import write_figures  # matplotlib only when figures are drawn
+
+    results = {n: Result.load(Path(out_dir) / "runs" / f"{n}.npz") for n in names}
+    written = write_figures(results, Path(out_dir) / "figures", only=keys)
+    return {k: f"figures/{f}" for k, f in written.items()}
+
+
+def _execute(scenario, names, out_dir, progress, make_controller, workers) -> tuple[dict, dict]:
+    """Every run, then the figures: ``(metrics by run, figure key -> file)``.
+
+    With ``workers > 1`` both go to a pool of forked processes: the runs longest first, then the
+    two figure groups side by side. Each run is the same computation either way.
+    """
     metrics = {}
     if workers <= 1 or len(names) <= 1:
         for name in names:
-            _, m = run_scenario(scenario, name, out_dir=out_dir, progress=progress, make_controller=make_controller)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # kept in the result's meta and listed in report.md
+                _, m = run_scenario(scenario, name, out_dir=out_dir, progress=progress.run if progress.progress else None,
+                                    make_controller=make_controller)
             metrics[name] = m
-        return metrics
-    ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else mp.get_context()
+        progress.stage("figures", False)
+        figures = _figures_job(str(out_dir), names, None)
+        progress.stage("figures", True)
+        return metrics, figures
+    fork = "fork" in mp.get_all_start_methods()
+    ctx = mp.get_context("fork") if fork else mp.get_context()
+    if fork:
+        _prewarm(scenario, names, make_controller)
     q = ctx.Queue()
+    # Longest runs first (the H-infinity syntheses), so the two workers finish together.
+    order = sorted(names, key=lambda n: -(2.0 * ("hinf" in n) + 1.0 * n.endswith("+ff") + 0.5 * ("smc" in n)))
+    figures = {}
     with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init_worker, initargs=(q,)) as pool:
-        pending = {pool.submit(_run_one, scenario, n, str(out_dir), make_controller, progress is not None) for n in names}
+        pending = {pool.submit(_run_one, scenario, n, str(out_dir), make_controller, progress.progress is not None)
+                   for n in order}
         while pending:
             done, pending = wait(pending, timeout=0.1, return_when=FIRST_COMPLETED)
             _drain(q, progress)
@@ -106,7 +170,30 @@ def _execute(scenario, names, out_dir, progress, make_controller, workers):
                 name, m = fut.result()  # a worker's exception is raised here
                 metrics[name] = m
         _drain(q, progress)
-    return {n: metrics[n] for n in names}
+        progress.stage("figures", False)
+        for fut in [pool.submit(_figures_job, str(out_dir), names, keys) for keys in _FIGURE_GROUPS]:
+            figures.update(fut.result())
+        progress.stage("figures", True)
+    order_keys = [k for group in _FIGURE_GROUPS for k in group]
+    return {n: metrics[n] for n in names}, {k: figures[k] for k in order_keys if k in figures}
+
+
+def _prewarm(scenario, names, make_controller) -> None:
+    """Import the controllers' libraries and build the plant once, before the workers fork.
+
+    Forked workers inherit them (module imports and the model cache), instead of each paying
+    for them. It changes no number: the model is built by the same code from the same files.
+    """
+    build_plant(scenario)
+    if make_controller is None and any(n != "none" for n in names):
+        import urvm.control.registry  # noqa: F401
+        if any("hinf" in n for n in names):
+            import cvxpy  # noqa: F401  (imported lazily by the synthesis otherwise, once per worker)
+
+            import urvm.control.combined  # noqa: F401
+            import urvm.control.hinf_controller  # noqa: F401
+        if any(n.endswith("+ff") for n in names):
+            import urvm.control.feedforward  # noqa: F401
 
 
 def _drain(q, progress):
@@ -115,8 +202,7 @@ def _drain(q, progress):
             item = q.get_nowait()
         except (queue_mod.Empty, OSError, ValueError):
             return
-        if progress is not None:
-            progress(*item)
+        progress.run(*item)
 
 
 # ------------------------------------------------------------------------------ machine
@@ -148,9 +234,11 @@ def reproduce(out_dir, *, duration: float | None = None, progress: Progress | No
         Output folder (created; files in it are overwritten).
     duration : float, optional
         Simulated time of each run instead of the scenario's (s), e.g. 3 for a smoke test.
-    progress : callable ``(what, done, total)``, optional
-        ``what`` is a run name (``done``/``total`` simulated seconds) or a stage
-        (``"figures"``, ``"report"``, ``"replay <run>"``; ``done``/``total`` 0 or 1).
+    progress : callable ``(done, total, note)``, optional
+        One progress for the whole reproduction: ``done``/``total`` are the simulated seconds
+        of all runs, plus 5 % for the stages after them; ``note`` says what is going on
+        (``"run smc"``, ``"figures"``, ``"replay smc+hinf"``, ``"report"``). ``done == total``
+        exactly once, at the end.
     replay : None, bool, str or sequence of str
         Also write meshcat HTML replays to ``replays/<run>.html``: ``True`` for the
         scenario's ``reference_controller``, or the names of the runs. ``None``/``False``: none.
@@ -177,16 +265,9 @@ def reproduce(out_dir, *, duration: float | None = None, progress: Progress | No
     names = list(sc.controllers)
     replays = _replay_names(replay, sc)
 
-    metrics = _execute(sc, names, out, progress, make_controller, workers)
+    overall = _Overall(progress, names, sc.duration, ["figures"] + [f"replay {n}" for n in replays] + ["report"])
+    metrics, figures = _execute(sc, names, out, overall, make_controller, workers)
     results = {n: Result.load(out / "runs" / f"{n}.npz") for n in names}
-
-    if progress is not None:
-        progress("figures", 0.0, 1.0)
-    from urvm.viz.figures import write_figures  # matplotlib only when figures are drawn
-
-    figures = write_figures(results, out)
-    if progress is not None:
-        progress("figures", 1.0, 1.0)
 
     comparison = compare_runs(metrics, sc.reference_controller)
     hinf = _hinf_summary(results)
@@ -196,13 +277,11 @@ def reproduce(out_dir, *, duration: float | None = None, progress: Progress | No
 
         system = build_plant(sc)
         for name in replays:
-            if progress is not None:
-                progress(f"replay {name}", 0.0, 1.0)
+            overall.stage(f"replay {name}", False)
             path = out / "replays" / f"{name}.html"
             record_replay(system, results[name], path, title=f"{sc.name}: {name}")
             replay_files[name] = str(path.relative_to(out))
-            if progress is not None:
-                progress(f"replay {name}", 1.0, 1.0)
+            overall.stage(f"replay {name}", True)
 
     summary = {
         "schema": SUMMARY_SCHEMA,
@@ -216,6 +295,7 @@ def reproduce(out_dir, *, duration: float | None = None, progress: Progress | No
                 "metrics_file": f"runs/{n}.json",
                 "sim_wall_time_s": results[n].meta.get("wall_time_s"),
                 "controller_build_time_s": results[n].meta.get("controller_build_time_s"),
+                "controller_warnings": results[n].meta.get("controller_warnings", []),
                 "real_time_factor": _finite(results[n].meta.get("real_time_factor")),
                 "metrics": metrics[n],
             }
@@ -230,13 +310,12 @@ def reproduce(out_dir, *, duration: float | None = None, progress: Progress | No
         "machine": machine_description(),
         "workers": int(workers),
     }
-    if progress is not None:
-        progress("report", 0.0, 1.0)
+    summary["headline"] = headline(summary)
+    overall.stage("report", False)
     summary["wall_time_s"] = time.perf_counter() - wall0
     (out / "summary.json").write_text(json.dumps(summary, indent=2, default=_jsonable) + "\n")
     (out / "report.md").write_text(render_report(summary))
-    if progress is not None:
-        progress("report", 1.0, 1.0)
+    overall.stage("report", True)
     return summary
 
 
@@ -297,6 +376,28 @@ def _agreement(comparison: dict, metrics: dict, reference: str) -> dict:
 
 
 # ------------------------------------------------------------------------------ report
+def headline(summary: dict) -> list[str]:
+    """A few lines for a terminal: our gamma, order, improvements and ranking beside the paper's."""
+    comp, paper, hinf = summary["comparison"], summary["paper"], summary["hinf"]
+    ref = comp.get("reference")
+    lines = [f"H-infinity: gamma {_fmt(hinf.get('gamma'), '.4g')} (paper {paper['hinf']['gamma']}), "
+             f"order {_fmt(hinf.get('order'), 'd')} (paper {paper['hinf']['order']})"]
+    for other in ("smc", "hinf"):
+        imp = comp["improvements"].get(other)
+        if imp is None:
+            continue
+        pp = paper["improvements"][other]
+        lines.append(f"{ref} over {other}: position {_fmt(imp['position_pct'], '+.1f')} % (paper {pp['position_pct']:.0f} %), "
+                     f"orientation {_fmt(imp['orientation_pct'], '+.1f')} % (paper {pp['orientation_pct']:.0f} %)")
+    for w in ("position", "orientation"):
+        lines.append(f"ranking by {w} error area: " + " < ".join(comp["ranking"][w]))
+    agree = {k: v for k, v in summary["agreement"].items() if isinstance(v, bool)}
+    differ = [k for k, v in agree.items() if not v]
+    if agree:
+        lines.append("the paper's ranking holds" if not differ else "differs from the paper: " + ", ".join(differ))
+    return lines
+
+
 def _fmt(x, spec=".3g", na="n/a"):
     if x is None:
         return na
@@ -372,6 +473,12 @@ def render_report(summary: dict) -> str:
         for other, imp in comp["improvements"].items():
             lines.append(f"| {other} | {_fmt(imp['position_pct'], '.1f')} | {_fmt(imp['orientation_pct'], '.1f')} |")
         lines.append("")
+    if comp.get("improvements_with_feedforward"):
+        lines += [f"### Improvement of {ref}+ff over each run with the feedforward", "",
+                  "| over | position [%] | orientation [%] |", "| --- | --- | --- |"]
+        for other, imp in comp["improvements_with_feedforward"].items():
+            lines.append(f"| {other} | {_fmt(imp['position_pct'], '.1f')} | {_fmt(imp['orientation_pct'], '.1f')} |")
+        lines.append("")
     if comp["feedforward"]:
         lines += ["### What the coupling feedforward adds", "", "| controller | position [%] | orientation [%] |",
                   "| --- | --- | --- |"]
@@ -392,6 +499,12 @@ def render_report(summary: dict) -> str:
               "paper's caption.", ""]
     for key, file in summary["figures"].items():
         lines += [f"**Paper, {_PAPER_FIGURES.get(key, key)}**", "", f"![{key}]({file})", ""]
+    warned = {n: r["controller_warnings"] for n, r in runs.items() if r.get("controller_warnings")}
+    if warned:
+        lines += ["## Warnings from the controller designs", ""]
+        for n, ws in warned.items():
+            lines += [f"- `{n}`: " + " / ".join(w.replace("\n", " ") for w in ws)]
+        lines.append("")
     if summary.get("replays"):
         lines += ["## Replays", ""] + [f"- [{n}]({f})" for n, f in summary["replays"].items()] + [""]
     return "\n".join(lines)

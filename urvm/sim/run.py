@@ -19,6 +19,7 @@ from __future__ import annotations
 import json
 import math
 import time
+import warnings
 from pathlib import Path
 from typing import Callable
 
@@ -47,9 +48,9 @@ __all__ = [
     "run_scenario",
 ]
 
-#: ``progress(what, done, total)``: ``what`` names the run (or stage), ``done``/``total`` in
-#: the same unit (simulated seconds for a run).
-Progress = Callable[[str, float, float], None]
+#: ``progress(done, total, note)``: ``done``/``total`` in one unit (simulated seconds for a run),
+#: ``note`` says what is running (the run's name).
+Progress = Callable[[float, float, str], None]
 
 
 # ------------------------------------------------------------------------------ quaternions
@@ -251,6 +252,9 @@ def build_controller(scenario: Scenario, name: str, plant, *, make_controller=No
         return None
     factory = make_controller or _registry_factory()
     gains = dict(scenario.gains.get(base, {}))
+    if "hinf" in base and make_controller is None:
+        # the H-infinity designs check their rate against the thruster lag they will drive
+        gains.setdefault("actuator_time_constant", scenario.actuator.time_constant)
     controller = factory(base, controller_model(scenario, plant), dt=scenario.control_dt, model_error=0.0,
                          feedforward=feedforward, **gains)
     if scenario.waypoints:
@@ -258,20 +262,41 @@ def build_controller(scenario: Scenario, name: str, plant, *, make_controller=No
     return controller
 
 
-def hinf_info(controller) -> dict:
-    """``gamma`` and ``order`` of the H-infinity part of a controller, where it exposes them.
+_PART_ATTRS = ("design_info", "design", "hinf", "outer", "inner", "controller", "controllers", "parts", "feedback",
+               "loops", "smc")
 
-    Looks at the controller and its parts (attributes ``hinf``, ``outer``, ``inner``,
-    ``controller``, ``controllers``, ``parts``, ``feedback``) for ``gamma``/``order`` or a
-    ``report`` (``urvm.control.hinf.SynthesisReport``). Missing values are ``None`` (the
-    report prints "n/a").
-    """
-    seen, queue = set(), [controller]
+
+def _parts(controller) -> list:
+    """The controller and its parts, breadth first (attributes in ``_PART_ATTRS``)."""
+    seen, queue, out = set(), [controller], []
     while queue:
         c = queue.pop(0)
         if c is None or id(c) in seen:
             continue
         seen.add(id(c))
+        out.append(c)
+        for attr in _PART_ATTRS:
+            sub = getattr(c, attr, None)
+            if isinstance(sub, (list, tuple)):
+                queue.extend(sub)
+            elif hasattr(sub, "step") or hasattr(sub, "report") or hasattr(sub, "gamma"):
+                queue.append(sub)
+    return out
+
+
+def hinf_info(controller) -> dict:
+    """``gamma`` and ``order`` of the H-infinity part of a controller, where it exposes them.
+
+    Looks at the controller and its parts (attributes ``design_info``, ``design``, ``hinf``,
+    ``outer``, ``inner``, ``controller``, ``controllers``, ``parts``, ``feedback``, ``loops``,
+    ``smc``; breadth first) for ``gamma``/``order`` or a ``report``
+    (``urvm.control.hinf.SynthesisReport``). Missing values are ``None`` (the report prints
+    "n/a"). ``running_order`` is the number of states of the discrete controller that runs
+    (``K_d``), which can be smaller than the synthesized order when fast modes were removed.
+    """
+    parts = _parts(controller)
+    info = {"gamma": None, "order": None}
+    for c in parts:
         report = getattr(c, "report", None)
         gamma = getattr(c, "gamma", None)
         order = getattr(c, "order", None)
@@ -279,20 +304,21 @@ def hinf_info(controller) -> dict:
             gamma = getattr(report, "gamma", None)
         if order is None and report is not None:
             order = getattr(report, "order", None)
-        if gamma is not None or order is not None:
+        if _num(gamma) is not None or order is not None:
             info = {"gamma": _num(gamma), "order": None if order is None else int(order)}
             for key in ("gamma_opt", "max_pole_real", "solver", "total_time"):
                 val = getattr(report, key, None) if report is not None else None
                 if val is not None:
                     info[key] = val if isinstance(val, str) else _num(val)
-            return info
-        for attr in ("hinf", "outer", "inner", "controller", "controllers", "parts", "feedback"):
-            sub = getattr(c, attr, None)
-            if isinstance(sub, (list, tuple)):
-                queue.extend(sub)
-            elif hasattr(sub, "step") or hasattr(sub, "report"):
-                queue.append(sub)
-    return {"gamma": None, "order": None}
+            break
+    for c in parts:
+        K_d = getattr(c, "K_d", None)
+        if K_d is not None and hasattr(K_d, "nstates"):
+            info["running_order"] = int(K_d.nstates)
+            if getattr(c, "residualized_modes", None) is not None:
+                info["residualized_modes"] = int(c.residualized_modes)
+            break
+    return info
 
 
 def _num(x):
@@ -318,8 +344,8 @@ def run_scenario(scenario: Scenario, controller_name: str, *, out_dir=None, prog
     out_dir : path, optional
         Write ``out_dir/runs/<controller_name>.npz`` (:meth:`Result.save`) and
         ``out_dir/runs/<controller_name>.json`` (the metrics).
-    progress : callable ``(what, done, total)``, optional
-        Called about a hundred times with ``(controller_name, t, duration)``.
+    progress : callable ``(done, total, note)``, optional
+        Called about a hundred times with ``(t, duration, controller_name)`` (s, s, str).
     make_controller : callable, optional
         A controller factory with the registry's signature (default: the registry).
     duration : float, optional
@@ -343,8 +369,12 @@ def run_scenario(scenario: Scenario, controller_name: str, *, out_dir=None, prog
         scenario = scenario.with_changes(duration=float(duration))
     plant = build_plant(scenario)
     t0 = time.perf_counter()
-    controller = build_controller(scenario, controller_name, plant, make_controller=make_controller)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        controller = build_controller(scenario, controller_name, plant, make_controller=make_controller)
     build_time = time.perf_counter() - t0
+    for w in caught:  # passed on, and kept in the result for the report
+        warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     q0, v0 = initial_state(scenario, plant)
     disturbance = TetherDisturbance(scenario.tether, scenario.duration, scenario.random_seed) if scenario.tether else None
     base, feedforward = parse_controller_name(controller_name)
@@ -355,10 +385,11 @@ def run_scenario(scenario: Scenario, controller_name: str, *, out_dir=None, prog
         "scenario": scenario_to_dict(scenario),
         "reference": {"initial": list(scenario.initial.eta), "waypoints": [[w.t, list(w.eta)] for w in scenario.waypoints]},
         "controller_build_time_s": build_time,
+        "controller_warnings": [f"{w.category.__name__}: {w.message}" for w in caught],
         "hinf": hinf_info(controller) if "hinf" in base else None,
         "urvm_version": urvm.__version__,
     }
-    sim_progress = None if progress is None else (lambda t, total: progress(controller_name, t, total))
+    sim_progress = None if progress is None else (lambda t, total: progress(t, total, controller_name))
     result = simulate(
         plant,
         scenario.duration,

@@ -173,7 +173,7 @@ class Scenario:
     description: str = ""  # one line, for listings and reports
     system: str = "paper"  # a shipped system name or a vehicle URDF path (urvm.load_system)
     duration: float = 60.0  # s, simulated time
-    dt: float = 0.01  # s, integration step (RKMK4)
+    dt: float = 0.02  # s, integration step (RKMK4)
     control_dt: float = 0.02  # s, controller period, a multiple of dt
     record_every: int = 1  # 1, keep every k-th integration step in the result
     pilot: tuple[PilotSegment, ...] = ()  # the pilot's joint torques (N·m) over time

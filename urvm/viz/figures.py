@@ -125,8 +125,10 @@ def fig10(results: dict, path) -> Path:
     return _save(fig, path)
 
 
-def write_figures(results: dict, out_dir) -> dict[str, str]:
+def write_figures(results: dict, out_dir, *, only=None) -> dict[str, str]:
     """Draw every figure the runs allow into ``out_dir``; returns figure key -> file name.
+
+    ``only``: a collection of figure keys (``fig4`` ... ``fig10``) to draw, default all.
 
     Runs used: Fig. 4 and 5 from ``smc`` (else the first controlled run), Fig. 6 from
     ``none`` and ``smc``, Fig. 7 from ``hinf``, Fig. 9 from ``smc+hinf``, Fig. 10 from every
@@ -134,25 +136,27 @@ def write_figures(results: dict, out_dir) -> dict[str, str]:
     """
     out_dir = Path(out_dir)
     written = {}
+    want = set(FIGURE_FILES) if only is None else set(only)
     controlled = {k: r for k, r in results.items() if k != "none"}
     main = results.get("smc") or next(iter(controlled.values()), None)
     if main is not None:
-        if np.ndim(main.junction_wrenches) == 3 and main.junction_wrenches.shape[1] > 0:
+        if "fig4" in want and np.ndim(main.junction_wrenches) == 3 and main.junction_wrenches.shape[1] > 0:
             fig4(main, out_dir / FIGURE_FILES["fig4"])
             written["fig4"] = FIGURE_FILES["fig4"]
-        fig5(main, out_dir / FIGURE_FILES["fig5"])
-        written["fig5"] = FIGURE_FILES["fig5"]
-    if "none" in results and main is not None:
+        if "fig5" in want:
+            fig5(main, out_dir / FIGURE_FILES["fig5"])
+            written["fig5"] = FIGURE_FILES["fig5"]
+    if "fig6" in want and "none" in results and main is not None:
         fig6(results["none"], main, out_dir / FIGURE_FILES["fig6"])
         written["fig6"] = FIGURE_FILES["fig6"]
-    if "hinf" in results:
+    if "fig7" in want and "hinf" in results:
         fig_errors(results["hinf"], out_dir / FIGURE_FILES["fig7"], title="Pose error, H∞ controller — cf. paper Fig. 7")
         written["fig7"] = FIGURE_FILES["fig7"]
-    if "smc+hinf" in results:
+    if "fig9" in want and "smc+hinf" in results:
         fig_errors(results["smc+hinf"], out_dir / FIGURE_FILES["fig9"],
                    title="Pose error, combined SMC + H∞ controller — cf. paper Fig. 9")
         written["fig9"] = FIGURE_FILES["fig9"]
-    if controlled:
+    if "fig10" in want and controlled:
         fig10(controlled, out_dir / FIGURE_FILES["fig10"])
         written["fig10"] = FIGURE_FILES["fig10"]
     return written
