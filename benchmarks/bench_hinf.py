@@ -13,6 +13,7 @@ Run from the repository root::
     python -m benchmarks.bench_hinf            # everything (about a minute)
     python -m benchmarks.bench_hinf --quick    # the elimination route only
     python -m benchmarks.bench_hinf --quick --references   # plus the tests' reference problems
+    python -m benchmarks.bench_hinf --quick --against-slicot 60 --seed 0   # needs slycot
 
 Target: the end-to-end elimination route in at most 2 s on the 2-core development machine.
 """
@@ -101,6 +102,74 @@ def print_references() -> None:
     print()
 
 
+def _slicot_level(args):
+    """control.hinfsyn's level (SLICOT SB10AD), or None if it raises (run in a worker)."""
+    A, B, C, D, ny, nu = args
+    warnings.simplefilter("ignore")
+    try:
+        return float(control.hinfsyn(control.ss(A, B, C, D), ny, nu)[2])
+    except Exception:  # noqa: BLE001 - any SLICOT failure just skips the problem
+        return None
+
+
+def random_regular_plant(rng):
+    """A random plant meeting SB10AD's assumptions almost surely (D12, D21 full rank)."""
+    n, m1, p1, m2, p2 = (int(rng.integers(lo, hi)) for lo, hi in ((2, 7), (1, 3), (1, 3), (1, 3), (1, 3)))
+    p1, m1 = max(p1, m2), max(m1, p2)
+    A = rng.standard_normal((n, n))
+    B = rng.standard_normal((n, m1 + m2))
+    C = rng.standard_normal((p1 + p2, n))
+    D = np.zeros((p1 + p2, m1 + m2))
+    D[:p1, m1:] = rng.standard_normal((p1, m2))
+    D[p1:, :m1] = rng.standard_normal((p2, m1))
+    if rng.random() < 0.5:
+        D[:p1, :m1] = 0.3 * rng.standard_normal((p1, m1))
+    if rng.random() < 0.3:
+        D[p1:, m1:] = 0.5 * rng.standard_normal((p2, m2))
+    return A, B, C, D, p2, m2
+
+
+def against_slicot(n_problems: int, seed: int) -> None:
+    """Random regular plants: the LMI optimum and the achieved level against SLICOT.
+
+    SB10AD can loop for ever on some plants, so it runs in a worker with a 15 s timeout.
+    """
+    import multiprocessing as mp
+
+    try:
+        import slycot  # noqa: F401
+    except ImportError:
+        print("--against-slicot: slycot is not installed here; nothing compared")
+        return
+    rng = np.random.default_rng(seed)
+    pool = mp.Pool(1)
+    opt, ach, routes, skipped = [], [], {}, 0
+    for _ in range(n_problems):
+        args = random_regular_plant(rng)
+        job = pool.apply_async(_slicot_level, (args,))
+        try:
+            g_ref = job.get(timeout=15)
+        except mp.TimeoutError:
+            pool.terminate()
+            pool = mp.Pool(1)
+            g_ref = None
+        if g_ref is None:
+            skipped += 1
+            continue
+        A, B, C, D, ny, nu = args
+        _, _, gam, rep = hinfsyn_lmi(control.ss(A, B, C, D), ny, nu)
+        opt.append(rep.gamma_opt / g_ref - 1)
+        ach.append(gam / g_ref - 1)
+        routes[rep.reconstruction] = routes.get(rep.reconstruction, 0) + 1
+    pool.terminate()
+    opt, ach = np.array(opt), np.array(ach)
+    print(f"random regular plants (seed {seed}): {opt.size} compared, {skipped} where SLICOT failed or hung")
+    print(f"  gamma_opt / SLICOT - 1: median {np.median(opt):.1e}, max |.| {np.abs(opt).max():.1e}")
+    print(f"  gamma     / SLICOT - 1: median {np.median(ach):.1e}, max {ach.max():.1e}")
+    print(f"  routes: {routes}")
+    print()
+
+
 def time_elimination(G, repeat: int) -> dict:
     """End-to-end elimination route, ``repeat`` runs after one warm-up."""
     w_p, w_r = paper_weights()
@@ -146,6 +215,8 @@ def main(argv=None) -> int:
     ap.add_argument("--repeat", type=int, default=5, help="timed runs of the elimination route")
     ap.add_argument("--alpha", type=float, default=5e-4, help="pole region Re(s) < -alpha [1/s]")
     ap.add_argument("--references", action="store_true", help="also run the reference problems of the tests")
+    ap.add_argument("--against-slicot", type=int, default=0, metavar="N", help="compare N random plants with control.hinfsyn (needs slycot)")
+    ap.add_argument("--seed", type=int, default=0, help="seed of the random plants")
     args = ap.parse_args(argv)
     warnings.simplefilter("ignore", FutureWarning)
 
@@ -155,6 +226,8 @@ def main(argv=None) -> int:
     print()
     if args.references:
         print_references()
+    if args.against_slicot:
+        against_slicot(args.against_slicot, args.seed)
     el = time_elimination(G, args.repeat)
     rep = el["report"]
     rows = [

@@ -1,0 +1,205 @@
+"""Campaign throughput: runs per minute with 1 and 2 workers, and the machinery's overhead per run.
+
+Workload: the paper scenario shortened to ``--duration`` seconds (default 10), ``--samples``
+draws (default 6) of the added-mass and drag errors (uniform 0-40 %), controllers ``smc`` and
+``hinf``; so ``2 x samples`` runs and ``samples`` H-infinity designs (one per drawn model) per
+repetition.
+
+Measured, in this order:
+
+1. **bare loop**: ``run_scenario`` on every run, one after the other, in this process;
+2. **campaign, 1 worker** and **campaign, 2 workers**: ``run_campaign(..., scheduler=...)`` on a
+   local cluster started beforehand and warmed up (modules imported, system loaded, one
+   synthesis done), into a fresh folder, so that the figure is the steady-state throughput;
+3. **cold start**: ``run_campaign(..., workers=2)`` end to end, cluster start included.
+
+The overhead per run is ``(T_campaign_1worker - T_bare) / runs``, relative to the bare loop's
+time per run (target: <= 5 %); it is also given in CPU time (this process, which holds the
+local scheduler, plus every worker process, against the bare loop's CPU time), a figure that
+other jobs on the machine hardly change. The speed-up is ``T_campaign_1worker / T_campaign_2workers``
+(target: >= 1.8 on two cores). Each figure is summed over ``--repeat`` repetitions (default
+2), each with its own campaign seed: new model errors, so that no design cache (the
+in-process one of ``design_hinf_cached``, here or in a worker) serves a repeated run and every
+measurement does the same work. Other jobs on the machine only add time: read the load
+average printed with the figures.
+
+Run: ``python -m benchmarks.bench_campaign`` (from the repository root). Like any script that
+starts a local Dask cluster, it must be run as a file with a ``__main__`` guard.
+"""
+
+from __future__ import annotations
+
+import os
+
+# The workers of a Dask cluster run with one BLAS thread (the nanny sets these); so does the
+# bare loop here, or the comparison would not be like for like. Set before NumPy is imported.
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import argparse  # noqa: E402
+import json  # noqa: E402
+import shutil
+import tempfile  # noqa: E402
+import time  # noqa: E402
+import warnings  # noqa: E402
+from importlib import metadata  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+try:
+    from benchmarks.machine import header
+except ImportError:  # run as a script from the folder
+    from machine import header
+
+
+def workload(duration: float, samples: int, seed: int) -> dict:
+    return {
+        "name": "bench",
+        "scenario": "paper",
+        "overrides": [f"duration={duration}"],
+        "controllers": ["smc", "hinf"],
+        "samples": samples,
+        "seed": seed,
+        "vary": {"model_error.added_mass": {"distribution": "uniform", "low": 0.0, "high": 0.4},
+                 "model_error.damping": {"distribution": "uniform", "low": 0.0, "high": 0.4}},
+    }
+
+
+def warm_up() -> int:
+    """Import what a run needs, load the system and do one synthesis (on a model no run uses)."""
+    warnings.simplefilter("ignore")
+    import urvm
+    from urvm.control.registry import make_controller
+    from urvm.sim.run import run_scenario  # noqa: F401
+
+    system = urvm.load_system("paper")
+    make_controller("hinf", system, dt=0.02, model_error=0.77)
+    make_controller("smc", system, dt=0.02, model_error=0.77)
+    return os.getpid()
+
+
+def bare_loop(campaign) -> tuple[float, float]:
+    """Wall and CPU time (this process) of ``run_scenario`` on every run, one after the other."""
+    from urvm.campaign.spec import expand_runs
+    from urvm.sim.run import run_scenario
+
+    runs = expand_runs(campaign)
+    t0, c0 = time.perf_counter(), time.process_time()
+    for run in runs:
+        run_scenario(run.scenario, run.controller)
+    return time.perf_counter() - t0, time.process_time() - c0
+
+
+def campaign_on(client, campaign) -> tuple[float, float, dict]:
+    """Wall time and CPU time (this process, with the local scheduler, plus every worker) of a campaign."""
+    from urvm.campaign.runner import run_campaign
+
+    out = Path(tempfile.mkdtemp(prefix="urvm-bench-"))
+    try:
+        w0, c0 = client.run(time.process_time), time.process_time()
+        t0 = time.perf_counter()
+        df = run_campaign(campaign, out, scheduler=client.scheduler.address, report=False)
+        wall = time.perf_counter() - t0
+        cpu = time.process_time() - c0 + sum(client.run(time.process_time)[w] - w0[w] for w in w0)
+        assert (df["status"] == "ok").all(), df["error"].tolist()
+        return wall, cpu, dict(df.attrs)
+    finally:
+        shutil.rmtree(out, ignore_errors=True)
+
+
+def cold_start(campaign, workers: int) -> float:
+    from urvm.campaign.runner import run_campaign
+
+    out = Path(tempfile.mkdtemp(prefix="urvm-bench-"))
+    try:
+        t0 = time.perf_counter()
+        run_campaign(campaign, out, workers=workers, report=False)
+        return time.perf_counter() - t0
+    finally:
+        shutil.rmtree(out, ignore_errors=True)
+
+
+def main(argv=None) -> dict:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--duration", type=float, default=10.0, help="simulated time per run, s (default 10)")
+    parser.add_argument("--samples", type=int, default=6, help="samples (runs = 2 x samples; default 6)")
+    parser.add_argument("--repeat", type=int, default=2, help="repetitions, each with its own seed (default 2)")
+    parser.add_argument("--json", action="store_true", help="print the figures as JSON")
+    args = parser.parse_args(argv)
+    warnings.simplefilter("ignore")
+
+    import dask
+    from distributed import Client, LocalCluster
+
+    from urvm.campaign.spec import campaign_from_dict, expand_runs
+
+    # One seed per repetition: new model errors, so no in-process design cache (in this
+    # process or in a worker) ever serves a repetition; every measurement does the same work.
+    campaigns = [campaign_from_dict(workload(args.duration, args.samples, seed)) for seed in range(1, args.repeat + 1)]
+    n = sum(len(expand_runs(c)) for c in campaigns)
+    warm_up()
+    import pandas  # noqa: F401 - the client's first import of pandas/pyarrow is not a per-run cost
+    import pyarrow.parquet  # noqa: F401
+
+    bare = [bare_loop(c) for c in campaigns]
+    t_bare, cpu_bare = sum(b[0] for b in bare), sum(b[1] for b in bare)
+    timings = {}
+    for workers in (1, 2):
+        with dask.config.set({"distributed.worker.profile.enabled": False}), \
+                LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None) as lc, \
+                Client(lc) as client:  # as run_campaign starts its local cluster
+            client.run(warm_up)
+            wall = cpu = 0.0
+            designs = 0
+            for c in campaigns:
+                w, cp, attrs = campaign_on(client, c)
+                wall, cpu, designs = wall + w, cpu + cp, designs + attrs["designs"]
+            timings[workers] = {"wall_s": wall, "cpu_s": cpu, "designs": designs}
+    t_cold = cold_start(campaign_from_dict(workload(args.duration, args.samples, 1000)), 2)
+
+    t1, t2 = timings[1]["wall_s"], timings[2]["wall_s"]
+    per_run_bare = t_bare / n
+    overhead = (t1 - t_bare) / n
+    cpu_overhead = (timings[1]["cpu_s"] - cpu_bare) / n
+    out = {
+        "workload": {"runs": n, "designs": timings[1]["designs"], "duration_s": args.duration, "controllers": ["smc", "hinf"],
+                     "repetitions": args.repeat},
+        "bare_loop": {"wall_s": t_bare, "cpu_s": cpu_bare, "runs_per_min": 60 * n / t_bare, "s_per_run": per_run_bare},
+        "campaign_1_worker": {"wall_s": t1, "cpu_s": timings[1]["cpu_s"], "runs_per_min": 60 * n / t1},
+        "campaign_2_workers": {"wall_s": t2, "cpu_s": timings[2]["cpu_s"], "runs_per_min": 60 * n / t2},
+        "speedup_2_over_1": t1 / t2,
+        "overhead_per_run_s": overhead,
+        "overhead_pct": 100 * overhead / per_run_bare,
+        "cpu_overhead_per_run_s": cpu_overhead,
+        "cpu_overhead_pct": 100 * cpu_overhead / (cpu_bare / n),
+        "cold_start_2_workers_s": t_cold,
+        "load_average_after": os.getloadavg(),
+        "versions": {p: _version(p) for p in ("dask", "distributed", "pyarrow", "pandas")},
+    }
+    if args.json:
+        print(json.dumps(out, indent=2))
+        return out
+    print(header())
+    print("campaign libraries: " + ", ".join(f"{k} {v}" for k, v in out["versions"].items()))
+    print(f"workload: {args.repeat} x {n // args.repeat} runs of {args.duration:g} s (smc and hinf on {args.samples} "
+          f"model-error draws per seed), {out['workload']['designs']} H-infinity designs in all")
+    print(f"  bare loop of run_scenario    {t_bare:7.2f} s  {out['bare_loop']['runs_per_min']:7.1f} runs/min  ({per_run_bare:.3f} s/run)")
+    print(f"  campaign, 1 worker           {t1:7.2f} s  {out['campaign_1_worker']['runs_per_min']:7.1f} runs/min")
+    print(f"  campaign, 2 workers          {t2:7.2f} s  {out['campaign_2_workers']['runs_per_min']:7.1f} runs/min")
+    print(f"  speed-up 2 / 1 workers       {out['speedup_2_over_1']:7.2f} x   (target >= 1.8)")
+    print(f"  overhead per run vs bare     {1000 * overhead:7.1f} ms  {out['overhead_pct']:+6.1f} %   (target <= 5 %; wall time)")
+    print(f"  CPU overhead per run         {1000 * cpu_overhead:7.1f} ms  {out['cpu_overhead_pct']:+6.1f} %   "
+          "(client + scheduler + worker CPU against the bare loop's; holds on a loaded machine)")
+    print(f"  cold start, 2 workers        {t_cold:7.2f} s  (one more seed; cluster start and first imports included)")
+    print(f"load average after: {os.getloadavg()}")
+    return out
+
+
+def _version(pkg: str):
+    try:
+        return metadata.version(pkg)
+    except metadata.PackageNotFoundError:
+        return None
+
+
+if __name__ == "__main__":
+    main()
