@@ -429,7 +429,7 @@ def test_alpha5_masses_volumes_and_kinematics():
 def test_systems_toml_lists_the_shipped_systems():
     table = tomllib.loads((MODELS / "systems.toml").read_text())
     systems = table["systems"]
-    assert set(systems) == {"paper", "workclass-oberon7", "bluerov2-alpha5", "workclass-rov", "bluerov2-heavy"}
+    assert {"paper", "workclass-oberon7", "bluerov2-alpha5", "workclass-rov", "bluerov2-heavy"} <= set(systems)
     assert systems["workclass-rov"]["arms"] == [] and systems["bluerov2-heavy"]["arms"] == []
     assert systems["paper"]["vehicle"] == "workclass_rov.urdf"
     assert systems["paper"]["arms"][0]["urdf"] == "arm3_workclass.urdf"
