@@ -695,13 +695,17 @@ def _cov_region_lmi(p: _Plant, X, Y, Ah, Bh, Ch, Dh, alpha: float):
 
 
 def _split_coupling(X: np.ndarray, Y: np.ndarray):
-    """``N``, ``M`` with ``N M' = I - X Y``, balanced by an SVD."""
-    n = X.shape[0]
-    U, sv, Vh = np.linalg.svd(np.eye(n) - X @ Y)
-    if sv[-1] <= 1e-13 * max(1.0, sv[0]):
+    """SVD factors ``(U, V, s)`` of ``I - X Y = U diag(s) V'``, so that ``N = U sqrt(s)``
+    and ``M = V sqrt(s)`` satisfy ``N M' = I - X Y``.
+
+    The smallest singular value is known to about ``eps * s[0]``; below ``64 eps s[0]`` the
+    matrix counts as singular and :class:`SynthesisError` is raised (a full-order
+    reconstruction is impossible from this X, Y).
+    """
+    U, sv, Vh = np.linalg.svd(np.eye(X.shape[0]) - X @ Y)
+    if not sv[-1] > 64 * np.finfo(float).eps * max(sv[0], 1.0):
         raise SynthesisError("I - X Y is singular: the controller cannot be reconstructed")
-    sq = np.sqrt(sv)
-    return U * sq[None, :], Vh.T * sq[None, :]
+    return U, Vh.T, sv
 
 
 def _recover_controller(p: _Plant, X, Y, Ah, Bh, Ch, Dh):
@@ -711,13 +715,17 @@ def _recover_controller(p: _Plant, X, Y, Ah, Bh, Ch, Dh):
     inverse, ``N M' = I - X Y``, and
     ``Ahat = N AK M' + N BK C2 Y + X B2 CK M' + X (A + B2 DK C2) Y``,
     ``Bhat = N BK + X B2 DK``, ``Chat = CK M' + DK C2 Y``, ``Dhat = DK``.
+    With the SVD factors of :func:`_split_coupling` the inverses of ``N`` and ``M'`` are
+    ``diag(1/sqrt(s)) U'`` and ``V diag(1/sqrt(s))``.
     """
-    N, M = _split_coupling(X, Y)
+    U, V, sv = _split_coupling(X, Y)
+    q = 1.0 / np.sqrt(sv)
+    N, M = U * np.sqrt(sv)[None, :], V * np.sqrt(sv)[None, :]
     DK = Dh
-    CK = np.linalg.solve(M, (Ch - DK @ p.C2 @ Y).T).T
-    BK = np.linalg.solve(N, Bh - X @ p.B2 @ DK)
+    CK = (Ch - DK @ p.C2 @ Y) @ V * q[None, :]
+    BK = q[:, None] * (U.T @ (Bh - X @ p.B2 @ DK))
     T = Ah - X @ (p.A + p.B2 @ DK @ p.C2) @ Y - N @ BK @ p.C2 @ Y - X @ p.B2 @ CK @ M.T
-    AK = np.linalg.solve(N, np.linalg.solve(M, T.T).T)
+    AK = q[:, None] * (U.T @ T @ V) * q[None, :]
     return AK, BK, CK, DK
 
 
@@ -942,20 +950,28 @@ def _elimination_margins(p: _Plant, R, S, gamma) -> tuple[float, float]:
 def _strictify(p: _Plant, R, S, gamma):
     """Make the coupling of an optimal-level solution strict, for reuse at ``gamma``.
 
-    At ``gamma`` above the optimum the two elimination LMIs hold with margins ``m1, m2``;
-    ``R + dR I`` and ``S + dS I`` with ``dR = m1 / (4 (2|A| + 2|C1|))`` and
-    ``dS = m2 / (4 (2|A| + 2|B1|))`` keep them strict (the perturbation of each is at most
-    a quarter of its margin) and push ``[R, I; I, S]`` away from singular, so that
-    ``I - S R`` can be inverted. Raises :class:`SynthesisError` when ``(R, S)`` cannot be
-    reused (no margin, or a coupling that is violated rather than tight).
+    At ``gamma`` above the optimum the two elimination LMIs hold with margins ``m1, m2``.
+    ``R + dR I`` and ``S + dS I`` push ``[R, I; I, S]`` away from singular (so that
+    ``I - S R`` can be inverted). The steps start at ``dR = m1 / (2|A| + 2|C1|)`` and
+    ``dS = m2 / (2|A| + 2|B1|)`` times 1000 and are divided by 10 until both LMIs keep
+    at least half their margin (the first factor 1 is safe by the triangle inequality;
+    the larger ones are tried because that bound is usually very pessimistic). Raises
+    :class:`SynthesisError` when ``(R, S)`` cannot be reused (no margin, or a coupling that
+    is violated rather than tight).
     """
     m1, m2 = _elimination_margins(p, R, S, gamma)
     if not (m1 > 0 and m2 > 0):
         raise SynthesisError(f"the optimal-level solution is not strictly feasible at gamma = {gamma:.6g}")
     nA = np.linalg.norm(p.A, 2)
-    dR = 0.25 * m1 / (2 * nA + 2 * np.linalg.norm(p.C1, 2) + 1e-300)
-    dS = 0.25 * m2 / (2 * nA + 2 * np.linalg.norm(p.B1, 2) + 1e-300)
-    R1, S1 = R + dR * np.eye(p.n), S + dS * np.eye(p.n)
+    dR0 = m1 / (2 * nA + 2 * np.linalg.norm(p.C1, 2) + 1e-300)
+    dS0 = m2 / (2 * nA + 2 * np.linalg.norm(p.B1, 2) + 1e-300)
+    for f in (1e3, 1e2, 1e1, 1.0, 0.25):
+        R1, S1 = R + f * dR0 * np.eye(p.n), S + f * dS0 * np.eye(p.n)
+        k1, k2 = _elimination_margins(p, R1, S1, gamma)
+        if k1 >= 0.5 * m1 and k2 >= 0.5 * m2:
+            break
+    else:
+        raise SynthesisError("no strict perturbation of the optimal-level solution was found")
     _, sig = _solution_balancing(R1, S1)
     if not sig.min() > 1.0 + 1e-9:
         raise SynthesisError("the coupling [R, I; I, S] of the optimal-level solution is violated")

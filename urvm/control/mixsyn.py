@@ -126,11 +126,9 @@ def _weighted_plant(Ag, Bg, Cg, Dg, num, den, name: str):
     # Polynomial part, ascending coefficients q_k.
     qa = q[::-1]
     Cx = np.zeros((ny, nx))
-    Dx = np.zeros((ny, nu))
     deg = qa.size - 1
     coef_s = [np.zeros((ny, nu)) for _ in range(deg + 1)]  # coefficient of s^m, m = 0..deg
-    Ak = np.eye(nx)
-    powers = [Ak]
+    powers = [np.eye(nx)]  # A^0 .. A^deg
     for _ in range(deg):
         powers.append(powers[-1] @ Ag)
     # Size of each s^m coefficient's terms, to judge a cancellation relative to rounding.
