@@ -14,6 +14,32 @@ ROOT = Path(__file__).resolve().parents[1]
 os.environ.setdefault("MPLBACKEND", "Agg")
 
 
+# The test vehicle's figures (tests/data/box_vehicle.urdf and vehicle_urdf() defaults): the
+# added-mass block in the SNAME (FRD) convention, inertia in the ROS link frame.
+BOX_ADDED_MASS = np.array(
+    [
+        [40, 1, -2, 0.5, -3, 0.2],
+        [1, 60, 1.5, 4, 0.1, 0.6],
+        [-2, 1.5, 90, 0.1, -4, 0.1],
+        [0.5, 4, 0.1, 5, 0.1, 0.2],
+        [-3, 0.1, -4, 0.1, 8, 0.05],
+        [0.2, 0.6, 0.1, 0.2, 0.05, 3],
+    ],
+    dtype=float,
+)
+
+
+def box_vehicle_fossen_params(g=9.80665) -> dict:
+    """The test vehicle in Fossen's body frame (FRD): inertia and CoB turned by pi about x."""
+    T3 = np.diag([1.0, -1.0, -1.0])
+    I_flu = np.array([[10.0, 0.5, -0.3], [0.5, 14.0, 0.2], [-0.3, 0.2, 12.0]])
+    return dict(
+        m=100.0, I_B=T3 @ I_flu @ T3, M_A=BOX_ADDED_MASS, D_l=np.diag([20, 30, 40, 5, 6, 4.0]),
+        D_q=np.diag([50, 70, 90, 8, 9, 7.0]), W=100.0 * g, Bf=1028.0 * 0.1 * g, r_g=np.zeros(3),
+        r_b=T3 @ np.array([0.01, -0.02, 0.05]),
+    )
+
+
 def vehicle_urdf(
     *,
     mass=100.0,
@@ -28,16 +54,7 @@ def vehicle_urdf(
 ) -> str:
     """Text of a one-body vehicle URDF (ROS convention) with a fossen block."""
     if added_mass is None:
-        added_mass = np.array(
-            [
-                [40, 1, -2, 0.5, -3, 0.2],
-                [1, 60, 1.5, 4, 0.1, 0.6],
-                [-2, 1.5, 90, 0.1, -4, 0.1],
-                [0.5, 4, 0.1, 5, 0.1, 0.2],
-                [-3, 0.1, -4, 0.1, 8, 0.05],
-                [0.2, 0.6, 0.1, 0.2, 0.05, 3],
-            ]
-        )
+        added_mass = BOX_ADDED_MASS
     am = " ".join(str(float(x)) for x in np.asarray(added_mass).ravel())
     ixx, ixy, ixz, iyy, iyz, izz = inertia
     return f"""<?xml version="1.0"?>

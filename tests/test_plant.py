@@ -10,7 +10,7 @@ import pytest
 import urvm
 from urvm.sim.simulator import simulate
 
-from conftest import DATA, random_state, vehicle_urdf
+from conftest import box_vehicle_fossen_params, random_state, vehicle_urdf
 
 G = 9.80665
 
@@ -88,26 +88,8 @@ def test_vehicle_alone_matches_fossen(write_urdf):
     # Reference: Fossen (2011) ch. 3, 4, 6, written out in the test above. The URDF block is in
     # the SNAME (FRD) body convention, so its numbers enter Fossen's model as they are; the
     # inertia and the centre of buoyancy are in the ROS link frame, turned by pi about x here.
-    text = vehicle_urdf()
-    system = urvm.load_system(vehicle=write_urdf(text))
-    T3 = np.diag([1.0, -1.0, -1.0])
-    ixx, ixy, ixz, iyy, iyz, izz = (10.0, 0.5, -0.3, 14.0, 0.2, 12.0)
-    I_flu = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
-    M_A = np.array(
-        [
-            [40, 1, -2, 0.5, -3, 0.2],
-            [1, 60, 1.5, 4, 0.1, 0.6],
-            [-2, 1.5, 90, 0.1, -4, 0.1],
-            [0.5, 4, 0.1, 5, 0.1, 0.2],
-            [-3, 0.1, -4, 0.1, 8, 0.05],
-            [0.2, 0.6, 0.1, 0.2, 0.05, 3],
-        ],
-        dtype=float,
-    )
-    params = dict(
-        m=100.0, I_B=T3 @ I_flu @ T3, M_A=M_A, D_l=np.diag([20, 30, 40, 5, 6, 4.0]), D_q=np.diag([50, 70, 90, 8, 9, 7.0]),
-        W=100.0 * G, Bf=1028.0 * 0.1 * G, r_g=np.zeros(3), r_b=T3 @ np.array([0.01, -0.02, 0.05]),
-    )
+    system = urvm.load_system(vehicle=write_urdf(vehicle_urdf()))
+    params = box_vehicle_fossen_params(G)
     for seed in range(6):
         q, v = random_state(system, seed, speed=0.8)
         tau = np.random.default_rng(seed).normal(size=6) * 50
@@ -200,23 +182,7 @@ def test_junction_wrench_closes_the_vehicle_newton_euler_balance(box_arm_system)
     # Newton-Euler of the vehicle body alone (Fossen's model with the vehicle's own figures):
     # M_v nu_dot + C_v nu + D_v nu + g_v = tau_B + junction wrench moved to the body origin.
     system = box_arm_system
-    T3 = np.diag([1.0, -1.0, -1.0])
-    I_flu = np.array([[10.0, 0.5, -0.3], [0.5, 14.0, 0.2], [-0.3, 0.2, 12.0]])
-    M_A = np.array(
-        [
-            [40, 1, -2, 0.5, -3, 0.2],
-            [1, 60, 1.5, 4, 0.1, 0.6],
-            [-2, 1.5, 90, 0.1, -4, 0.1],
-            [0.5, 4, 0.1, 5, 0.1, 0.2],
-            [-3, 0.1, -4, 0.1, 8, 0.05],
-            [0.2, 0.6, 0.1, 0.2, 0.05, 3],
-        ],
-        dtype=float,
-    )
-    params = dict(
-        m=100.0, I_B=T3 @ I_flu @ T3, M_A=M_A, D_l=np.diag([20, 30, 40, 5, 6, 4.0]), D_q=np.diag([50, 70, 90, 8, 9, 7.0]),
-        W=100.0 * G, Bf=1028.0 * 0.1 * G, r_g=np.zeros(3), r_b=T3 @ np.array([0.01, -0.02, 0.05]),
-    )
+    params = box_vehicle_fossen_params(G)
     p_mount = system.model.frames[system.arms[0].mount_frame_id].placement.translation
     for seed in range(4):
         q, v = random_state(system, seed, speed=0.6)

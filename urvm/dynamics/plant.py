@@ -25,7 +25,7 @@ import pinocchio as pin
 from scipy.linalg.lapack import dposv
 
 from urvm.errors import SimulationError
-from urvm.hydro.formulas import coriolis_force, cross, skew
+from urvm.hydro.formulas import cross, skew
 from urvm.model.build import GRAVITY, VEHICLE_JOINT, ArmInfo, SystemModel
 
 LOCAL = pin.ReferenceFrame.LOCAL

@@ -16,7 +16,7 @@ import pinocchio as pin
 import yourdfpy
 
 from urvm.errors import ModelError
-from urvm.model.compose import BODY_FRAME_LINK, ArmMount, Composition, compose
+from urvm.model.compose import BODY_FRAME_LINK, Composition, compose
 from urvm.model.hydro_params import RHO_SEAWATER, HydroSpec, geometric_coefficients
 
 GRAVITY = 9.80665  # m/s^2, standard gravity (along +z of the NED world)

@@ -22,8 +22,6 @@ from __future__ import annotations
 import json
 import math
 import multiprocessing as mp
-import os
-import platform
 import queue as queue_mod
 import time
 import warnings
@@ -207,20 +205,10 @@ def _drain(q, progress):
 
 # ------------------------------------------------------------------------------ machine
 def machine_description() -> dict:
-    """CPU model, core count, OS and Python/NumPy versions (printed beside timings)."""
-    import numpy as np
+    """CPU model, core count, OS and library versions (printed beside timings)."""
+    from urvm.machine import describe
 
-    cpu = platform.processor() or ""
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    cpu = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        pass
-    return {"cpu": cpu, "cores": os.cpu_count(), "os": platform.platform(), "python": platform.python_version(),
-            "numpy": np.__version__}
+    return describe()
 
 
 # ------------------------------------------------------------------------------ main entry
