@@ -147,7 +147,9 @@ def design_combined(
     smc_options : dict, optional
         Keyword arguments of :class:`SlidingModeController` (gains, bounds).
     hinf_options : dict, optional
-        ``w_p``, ``w_r``, ``method``, ``fast_modes`` and LMI options (``pole_region``, ...).
+        ``w_p``, ``w_r``, ``method``, ``fast_modes``, ``input_disturbance`` and ``w_d`` (the
+        input-disturbance channel of the outer synthesis, entering at the input of the
+        outer plant, i.e. added to the sliding-mode wrench) and LMI options (``pole_region``, ...).
     outer_dt : float, optional
         Period of the outer loop, a multiple of ``dt`` (default ``dt``).
     actuator_time_constant : float or None

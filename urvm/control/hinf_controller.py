@@ -80,7 +80,8 @@ class HinfDesign:
         return self.K.nstates
 
 
-def design_hinf(G: control.StateSpace, w_p=None, w_r=None, **lmi_options) -> HinfDesign:
+def design_hinf(G: control.StateSpace, w_p=None, w_r=None, *, input_disturbance: bool = False, w_d=None,
+                **lmi_options) -> HinfDesign:
     """Mixed-sensitivity H-infinity synthesis by LMIs on the linear plant ``G``.
 
     Parameters
@@ -89,6 +90,12 @@ def design_hinf(G: control.StateSpace, w_p=None, w_r=None, **lmi_options) -> Hin
         Square plant, wrench (N, N m) to pose (m, rad).
     w_p, w_r : weights, optional
         Performance and robustness weights (default: the paper's Eq. 14-15).
+    input_disturbance : bool
+        Add the input disturbance ``d`` (scaled by ``w_d``) to the exogenous inputs
+        (:func:`~urvm.control.mixsyn.mixed_sensitivity_plant`); ``gamma`` is then the norm
+        from ``[r; d]``. Default ``False`` (the reference alone).
+    w_d : number, vector of 6 or matrix, optional
+        Scaling of ``d`` in N and N m (default identity); only with ``input_disturbance``.
     **lmi_options
         Passed to :func:`~urvm.control.hinf.hinfsyn_lmi` (``solver``, ``pole_region``, ...).
     """
@@ -99,7 +106,7 @@ def design_hinf(G: control.StateSpace, w_p=None, w_r=None, **lmi_options) -> Hin
         wp0, wr0 = paper_weights()
         w_p = wp0 if w_p is None else w_p
         w_r = wr0 if w_r is None else w_r
-    P = mixed_sensitivity_plant(G, w_p, w_r)
+    P = mixed_sensitivity_plant(G, w_p, w_r, input_disturbance=bool(input_disturbance), w_d=w_d)
     ny = G.noutputs
     K, _CL, gamma, report = hinfsyn_lmi(P, ny, G.ninputs, **lmi_options)
     return HinfDesign(K=K, G=G, P=P, gamma=float(gamma), report=report)
@@ -117,6 +124,12 @@ def design_hinf_cached(G, w_p=None, w_r=None, **lmi_options) -> HinfDesign:
     Only designs with the paper's weights (``w_p = w_r = None``) and hashable LMI options
     are cached; anything else is synthesized afresh.
     """
+    if lmi_options.get("w_d") is not None:
+        w_d = np.asarray(lmi_options["w_d"], dtype=float)
+        lmi_options = {**lmi_options, "w_d": w_d.item() if w_d.ndim == 0 else
+                       tuple(w_d.tolist()) if w_d.ndim == 1 else tuple(map(tuple, w_d.tolist()))}
+    if not lmi_options.get("input_disturbance", True):
+        lmi_options = {k: v for k, v in lmi_options.items() if k != "input_disturbance"}  # the default
     lmi_items = tuple(sorted(lmi_options.items()))
     try:
         hash(lmi_items)
@@ -362,7 +375,9 @@ class HinfController:
         cache : bool
             Reuse a synthesis already made in this process for the same plant and options.
         **lmi_options
-            Passed to :func:`~urvm.control.hinf.hinfsyn_lmi` (e.g. ``pole_region``).
+            ``input_disturbance`` and ``w_d`` (the input-disturbance channel of
+            :func:`design_hinf`); the rest is passed to :func:`~urvm.control.hinf.hinfsyn_lmi`
+            (e.g. ``pole_region``).
 
         Returns
         -------

@@ -31,6 +31,7 @@ __all__ = [
     "paper_weights",
     "fossen_linear_model",
     "weight_coefficients",
+    "disturbance_scaling",
 ]
 
 
@@ -158,7 +159,29 @@ def _weighted_plant(Ag, Bg, Cg, Dg, num, den, name: str):
     return Cx, Dx, Aw, Bw, Cw, Dw
 
 
-def mixed_sensitivity_plant(G, w_p, w_r) -> control.StateSpace:
+def disturbance_scaling(w_d, nu: int) -> np.ndarray:
+    """The constant input-disturbance scaling ``W_d`` (``nu x nd``) from a number, a vector or a matrix.
+
+    ``None`` gives the identity; a number ``s`` gives ``s I``; a vector of length ``nu`` gives
+    ``diag(w_d)``; a 2-D array of ``nu`` rows is used as is.
+    """
+    if w_d is None:
+        return np.eye(nu)
+    W = np.asarray(w_d, dtype=float)
+    if W.ndim == 0:
+        W = float(W) * np.eye(nu)
+    elif W.ndim == 1:
+        if W.size != nu:
+            raise ControllerError(f"w_d must have {nu} entries (one per plant input), got {W.size}")
+        W = np.diag(W)
+    elif W.ndim != 2 or W.shape[0] != nu:
+        raise ControllerError(f"w_d must be a number, a vector of {nu} entries or a matrix with {nu} rows, got shape {W.shape}")
+    if not np.all(np.isfinite(W)):
+        raise ControllerError("w_d must be finite")
+    return W
+
+
+def mixed_sensitivity_plant(G, w_p, w_r, *, input_disturbance: bool = False, w_d=None) -> control.StateSpace:
     """Augmented plant of the paper's mixed-sensitivity problem (Eq. 8-9, Figure 3).
 
     Parameters
@@ -171,13 +194,24 @@ def mixed_sensitivity_plant(G, w_p, w_r) -> control.StateSpace:
     w_r : control.TransferFunction, (num, den) tuple or number
         Scalar robustness weight on the complementary sensitivity, applied as ``w_r I``;
         may be improper as long as ``w_r G`` is proper.
+    input_disturbance : bool
+        Also take an input disturbance ``d`` (the paper's Figure 2, ``w = [r; d]`` of Eq. 8)
+        as exogenous input: the plant is driven by ``u + W_d d``, so ``e = r - G (u + W_d d)``
+        and ``z2 = w_r G (u + W_d d)`` (``w_r`` times the plant output). The closed loop is
+        then ``[[w_p S, -w_p S G W_d], [w_r T, w_r S G W_d]]``. Default ``False``: the
+        reference alone, the plant of the paper's Eq. 10 and 12.
+    w_d : number, vector, matrix or None
+        The constant scaling ``W_d`` of ``d`` (:func:`disturbance_scaling`; default identity),
+        in plant-input units per unit of ``d``, e.g. the expected coupling wrench
+        [N, N m]. Only with ``input_disturbance=True``.
 
     Returns
     -------
     control.StateSpace
-        ``P`` with inputs ``[r (ny); u (nu)]`` and outputs ``[z1 (ny); z2 (ny); e (ny)]``,
-        states ``[x_G; x_wp; x_wr]``. Call ``hinfsyn_lmi(P, nmeas=ny, ncon=nu)``; the
-        controller then acts as ``u = K e``.
+        ``P`` with inputs ``[r (ny); u (nu)]`` (``[r (ny); d (nd); u (nu)]`` with the
+        disturbance channel) and outputs ``[z1 (ny); z2 (ny); e (ny)]``, states
+        ``[x_G; x_wp; x_wr]``. Call ``hinfsyn_lmi(P, nmeas=ny, ncon=nu)``; the controller
+        then acts as ``u = K e``.
 
     Raises
     ------
@@ -241,6 +275,15 @@ def mixed_sensitivity_plant(G, w_p, w_r) -> control.StateSpace:
         ]
     )
     inputs = [f"r[{i}]" for i in range(ny)] + [f"u[{i}]" for i in range(nu)]
+    if input_disturbance:
+        # d enters where u does: its columns are those of u times W_d.
+        Wd = disturbance_scaling(w_d, nu)
+        nd = Wd.shape[1]
+        B = np.hstack([B[:, :ny], B[:, ny:] @ Wd, B[:, ny:]])
+        D = np.hstack([D[:, :ny], D[:, ny:] @ Wd, D[:, ny:]])
+        inputs = inputs[:ny] + [f"d[{i}]" for i in range(nd)] + inputs[ny:]
+    elif w_d is not None:
+        raise ControllerError("w_d is the scaling of the input disturbance: pass input_disturbance=True with it")
     outputs = (
         [f"z1[{i}]" for i in range(ny)] + [f"z2[{i}]" for i in range(ny)] + [f"e[{i}]" for i in range(ny)]
     )

@@ -20,7 +20,7 @@ __all__ = ["make_controller", "controller_names", "ZeroController"]
 
 _SMC_KEYS = {"upsilon", "K_D", "phi", "eta_margin", "uncertainty", "disturbance_bound", "eta_d"}
 _HINF_KEYS = {"w_p", "w_r", "method", "fast_modes", "pole_region", "solver", "fallback", "gamma_tol", "gamma_margin",
-              "gamma", "balance"}
+              "gamma", "balance", "input_disturbance", "w_d"}
 _COMMON_KEYS = {"actuator_time_constant", "cache", "arm_config"}
 _COMBINED_KEYS = {"outer_model", "outer_dt"}
 
@@ -67,7 +67,8 @@ def make_controller(name: str, system, *, dt: float = 0.02, model_error: float =
     **gains
         ``upsilon``, ``K_D``, ``phi``, ``eta_margin``, ``uncertainty``, ``disturbance_bound``,
         ``eta_d`` (sliding mode); ``w_p``, ``w_r``, ``method``, ``fast_modes``,
-        ``pole_region`` and the LMI options (H-infinity); ``outer_model``, ``outer_dt``
+        ``pole_region``, ``input_disturbance``, ``w_d`` (the optional input-disturbance
+        channel of the synthesis, docs/hinf.md) and the LMI options (H-infinity); ``outer_model``, ``outer_dt``
         (combined); ``actuator_time_constant``, ``cache``, ``arm_config``.
 
     Raises
