@@ -10,18 +10,25 @@ Measured, in this order:
 1. **bare loop**: ``run_scenario`` on every run, one after the other, in this process;
 2. **campaign, 1 worker** and **campaign, 2 workers**: ``run_campaign(..., scheduler=...)`` on a
    local cluster started beforehand and warmed up (modules imported, system loaded, one
-   synthesis done), into a fresh folder, so that the figure is the steady-state throughput;
+   synthesis done), into a fresh folder, so that the figure is the steady-state throughput
+   (the two clusters are up together; the idle one costs little);
 3. **cold start**: ``run_campaign(..., workers=2)`` end to end, cluster start included.
 
 The overhead per run is ``(T_campaign_1worker - T_bare) / runs``, relative to the bare loop's
-time per run (target: <= 5 %); it is also given in CPU time (this process, which holds the
-local scheduler, plus every worker process, against the bare loop's CPU time), a figure that
-other jobs on the machine hardly change. The speed-up is ``T_campaign_1worker / T_campaign_2workers``
-(target: >= 1.8 on two cores). Each figure is summed over ``--repeat`` repetitions (default
-2), each with its own campaign seed: new model errors, so that no design cache (the
-in-process one of ``design_hinf_cached``, here or in a worker) serves a repeated run and every
-measurement does the same work. Other jobs on the machine only add time: read the load
-average printed with the figures.
+time per run (target: <= 5 %). It is also given in CPU time (this process, which holds the
+local scheduler, plus every worker process, against the bare loop's CPU time), and as
+**machinery time**: the 1-worker campaign's wall time minus the time spent inside the design
+and run functions (the table's ``design_s`` and ``wall_s``), i.e. scheduling, transfers, the
+client's bookkeeping and the table, measured within one campaign and so free of the
+run-to-run noise of a shared machine. The speed-up is ``T_campaign_1worker /
+T_campaign_2workers`` (target: >= 1.8 on two cores; it needs both cores free).
+
+Each figure is summed over ``--repeat`` repetitions (default 3), each with its own campaign
+seed; the bare loop and both clusters run the same campaigns (the time of a synthesis
+depends on the model), one after the other within a repetition, and the in-process design
+cache (``design_hinf_cached``) is emptied before each measurement, here and in the workers,
+so that every measurement does all the work. Other jobs on the machine only add time: read
+the load average printed with the figures.
 
 Run: ``python -m benchmarks.bench_campaign`` (from the repository root). Like any script that
 starts a local Dask cluster, it must be run as a file with a ``__main__`` guard.
@@ -37,6 +44,7 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
 import argparse  # noqa: E402
+import contextlib  # noqa: E402
 import json  # noqa: E402
 import shutil
 import tempfile  # noqa: E402
@@ -77,12 +85,22 @@ def warm_up() -> int:
     return os.getpid()
 
 
+def forget_designs() -> None:
+    """Empty the in-process H-infinity design cache, so that a repeated measurement does all the work."""
+    from urvm.control import hinf_controller
+
+    cached = getattr(hinf_controller, "_cached_design", None)
+    if cached is not None and hasattr(cached, "cache_clear"):
+        cached.cache_clear()
+
+
 def bare_loop(campaign) -> tuple[float, float]:
     """Wall and CPU time (this process) of ``run_scenario`` on every run, one after the other."""
     from urvm.campaign.spec import expand_runs
     from urvm.sim.run import run_scenario
 
     runs = expand_runs(campaign)
+    forget_designs()
     t0, c0 = time.perf_counter(), time.process_time()
     for run in runs:
         run_scenario(run.scenario, run.controller)
@@ -95,13 +113,15 @@ def campaign_on(client, campaign) -> tuple[float, float, dict]:
 
     out = Path(tempfile.mkdtemp(prefix="urvm-bench-"))
     try:
+        client.run(forget_designs)
         w0, c0 = client.run(time.process_time), time.process_time()
         t0 = time.perf_counter()
         df = run_campaign(campaign, out, scheduler=client.scheduler.address, report=False)
         wall = time.perf_counter() - t0
         cpu = time.process_time() - c0 + sum(client.run(time.process_time)[w] - w0[w] for w in w0)
         assert (df["status"] == "ok").all(), df["error"].tolist()
-        return wall, cpu, dict(df.attrs)
+        inside = float(df["wall_s"].sum() + df[df["design_key"] != ""].drop_duplicates("design_key")["design_s"].sum())
+        return wall, cpu, {**df.attrs, "inside_tasks_s": inside}
     finally:
         shutil.rmtree(out, ignore_errors=True)
 
@@ -122,7 +142,7 @@ def main(argv=None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--duration", type=float, default=10.0, help="simulated time per run, s (default 10)")
     parser.add_argument("--samples", type=int, default=6, help="samples (runs = 2 x samples; default 6)")
-    parser.add_argument("--repeat", type=int, default=2, help="repetitions, each with its own seed (default 2)")
+    parser.add_argument("--repeat", type=int, default=3, help="repetitions, each with its own seed (default 3)")
     parser.add_argument("--json", action="store_true", help="print the figures as JSON")
     args = parser.parse_args(argv)
     warnings.simplefilter("ignore")
@@ -132,34 +152,44 @@ def main(argv=None) -> dict:
 
     from urvm.campaign.spec import campaign_from_dict, expand_runs
 
-    # One seed per repetition: new model errors, so no in-process design cache (in this
-    # process or in a worker) ever serves a repetition; every measurement does the same work.
+    # One seed per repetition; the same campaigns for the bare loop and the clusters (the time
+    # of a synthesis depends on the model), and the design caches emptied before each.
     campaigns = [campaign_from_dict(workload(args.duration, args.samples, seed)) for seed in range(1, args.repeat + 1)]
     n = sum(len(expand_runs(c)) for c in campaigns)
     warm_up()
     import pandas  # noqa: F401 - the client's first import of pandas/pyarrow is not a per-run cost
     import pyarrow.parquet  # noqa: F401
 
-    bare = [bare_loop(c) for c in campaigns]
-    t_bare, cpu_bare = sum(b[0] for b in bare), sum(b[1] for b in bare)
-    timings = {}
-    for workers in (1, 2):
-        with dask.config.set({"distributed.worker.profile.enabled": False}), \
-                LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None) as lc, \
-                Client(lc) as client:  # as run_campaign starts its local cluster
-            client.run(warm_up)
-            wall = cpu = 0.0
-            designs = 0
-            for c in campaigns:
+    # Both clusters up and warm before anything is timed; then, repetition by repetition, the
+    # bare loop and the two campaigns one after the other, so that a change of the machine's
+    # load spreads over all three.
+    t_bare = cpu_bare = 0.0
+    timings = {w: {"wall_s": 0.0, "cpu_s": 0.0, "inside_tasks_s": 0.0, "designs": 0} for w in (1, 2)}
+    with contextlib.ExitStack() as stack:
+        stack.enter_context(dask.config.set({"distributed.worker.profile.enabled": False}))  # as run_campaign does
+        clients = {}
+        for workers in (1, 2):
+            lc = stack.enter_context(LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                                  dashboard_address=None))
+            clients[workers] = stack.enter_context(Client(lc, set_as_default=False))
+            clients[workers].run(warm_up)
+        for c in campaigns:
+            w, cp = bare_loop(c)
+            t_bare, cpu_bare = t_bare + w, cpu_bare + cp
+            for workers, client in clients.items():
                 w, cp, attrs = campaign_on(client, c)
-                wall, cpu, designs = wall + w, cpu + cp, designs + attrs["designs"]
-            timings[workers] = {"wall_s": wall, "cpu_s": cpu, "designs": designs}
+                t = timings[workers]
+                t["wall_s"] += w
+                t["cpu_s"] += cp
+                t["inside_tasks_s"] += attrs["inside_tasks_s"]
+                t["designs"] += attrs["designs"]
     t_cold = cold_start(campaign_from_dict(workload(args.duration, args.samples, 1000)), 2)
 
     t1, t2 = timings[1]["wall_s"], timings[2]["wall_s"]
     per_run_bare = t_bare / n
     overhead = (t1 - t_bare) / n
     cpu_overhead = (timings[1]["cpu_s"] - cpu_bare) / n
+    machinery = (t1 - timings[1]["inside_tasks_s"]) / n  # campaign time outside the design and run functions
     out = {
         "workload": {"runs": n, "designs": timings[1]["designs"], "duration_s": args.duration, "controllers": ["smc", "hinf"],
                      "repetitions": args.repeat},
@@ -171,6 +201,8 @@ def main(argv=None) -> dict:
         "overhead_pct": 100 * overhead / per_run_bare,
         "cpu_overhead_per_run_s": cpu_overhead,
         "cpu_overhead_pct": 100 * cpu_overhead / (cpu_bare / n),
+        "machinery_per_run_s": machinery,
+        "machinery_pct": 100 * machinery / (timings[1]["inside_tasks_s"] / n),
         "cold_start_2_workers_s": t_cold,
         "load_average_after": os.getloadavg(),
         "versions": {p: _version(p) for p in ("dask", "distributed", "pyarrow", "pandas")},
@@ -188,7 +220,9 @@ def main(argv=None) -> dict:
     print(f"  speed-up 2 / 1 workers       {out['speedup_2_over_1']:7.2f} x   (target >= 1.8)")
     print(f"  overhead per run vs bare     {1000 * overhead:7.1f} ms  {out['overhead_pct']:+6.1f} %   (target <= 5 %; wall time)")
     print(f"  CPU overhead per run         {1000 * cpu_overhead:7.1f} ms  {out['cpu_overhead_pct']:+6.1f} %   "
-          "(client + scheduler + worker CPU against the bare loop's; holds on a loaded machine)")
+          "(CPU of client, scheduler and workers against the bare loop's)")
+    print(f"  machinery time per run       {1000 * machinery:7.1f} ms  {out['machinery_pct']:+6.1f} %   "
+          "(1 worker: campaign wall time minus the time inside the design and run functions)")
     print(f"  cold start, 2 workers        {t_cold:7.2f} s  (one more seed; cluster start and first imports included)")
     print(f"load average after: {os.getloadavg()}")
     return out
