@@ -12,7 +12,7 @@ from urvm.sim.simulator import simulate
 
 from conftest import DATA, vehicle_urdf
 
-SHIPPED = ["paper", "workclass-oberon7", "bluerov2-alpha5", "workclass-rov", "bluerov2-heavy"]
+SHIPPED = ["paper", "workclass-oberon7", "bluerov2-alpha5", "workclass-rov", "bluerov2-heavy", "hinsdale-trial"]
 
 
 @pytest.mark.parametrize("name", SHIPPED)

@@ -200,6 +200,7 @@ def test_run_validation_one_short_trial_writes_its_files(dataset, tmp_path):
     assert on_disk["comparison"]["trials"] == ["traj_alt_011-1"]
     assert "traj_alt_011-1" in (tmp_path / "report.md").read_text()
     assert summary["summary"]["all"]["n_trials"] == 1
+    assert summary["headline"][0].startswith("urvm, raw RMSE over 1 trials")
     try:
         import urvm.viz.replay  # noqa: F401
     except ImportError:

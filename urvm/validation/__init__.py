@@ -15,6 +15,7 @@ _EXPORTS = {
         "score_original_study", "trial_window",
     ),
     "metrics": ("ScoreSummary", "TrialScore", "rmse_deg", "score_attitude", "summarize"),
+    "hinsdale_validate": ("run_validation", "run_error_budget", "calibrate_trim", "predict_trial", "trial_system"),
 }
 _WHERE = {name: mod for mod, names in _EXPORTS.items() for name in names}
 

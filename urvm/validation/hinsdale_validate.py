@@ -805,6 +805,24 @@ def _summarize_entries(entries):
     return counted, out, comparison
 
 
+def _headline(stats, comparison, targets, entries) -> list[str]:
+    """A few lines that say the result (the command line prints them)."""
+    lines = []
+    a = stats["all"]
+    if a:
+        met = lambda key: "met" if targets.get(f"{key}_met") else "not met"  # noqa: E731
+        lines.append(f"urvm, raw RMSE over {a['n_trials']} trials: roll {_pm(a, 'roll')} deg, pitch {_pm(a, 'pitch')} deg "
+                     f"(targets <= {TARGET_ROLL_DEG} deg roll: {met('roll')}, <= {TARGET_PITCH_DEG} deg pitch: {met('pitch')})")
+    if comparison["urvm"] and comparison["original_study"]:
+        u, o = comparison["urvm"], comparison["original_study"]
+        lines.append(f"on the {o['n_trials']} trial(s) the original study simulated: urvm roll {_pm(u, 'roll')}, "
+                     f"pitch {_pm(u, 'pitch')} deg; original study roll {_pm(o, 'roll')}, pitch {_pm(o, 'pitch')} deg")
+    failed = [e["name"] for e in entries if e.get("error")]
+    if failed:
+        lines.append(f"{len(failed)} trial(s) failed: {', '.join(failed)}")
+    return lines
+
+
 def run_validation(data=None, trials=None, out_dir=None, *, progress: Progress | None = None, replay=False,
                    workers=2, max_duration=None, variant: Variant = PROTOCOL, figures=True) -> dict:
     """Predict the Hinsdale trials by the protocol and score them against the motion capture.
@@ -872,6 +890,7 @@ def run_validation(data=None, trials=None, out_dir=None, *, progress: Progress |
         targets["lower_than_study_pitch"] = bool(comparison["urvm"]["pitch_mean_deg"] < comparison["original_study"]["pitch_mean_deg"])
     summary = {
         "schema": SUMMARY_SCHEMA,
+        "headline": _headline(stats, comparison, targets, entries),
         "dataset": str(root),
         "system": TRIAL_SYSTEM,
         "variant": asdict(variant),
@@ -967,7 +986,7 @@ def _pm(stats, key):
     if not stats:
         return "–"
     std = stats[f"{key}_std_deg"]
-    return f"{stats[f'{key}_mean_deg']:.2f} ± {'–' if std is None else f'{std:.2f}'}"
+    return f"{stats[f'{key}_mean_deg']:.2f} ± {'–' if std is None or not math.isfinite(std) else f'{std:.2f}'}"
 
 
 def render_report(summary: dict) -> str:
@@ -1074,7 +1093,8 @@ def _main(argv=None):
         sp = sub.add_parser(name, help=text)
         sp.add_argument("--data", metavar="DIR", default=None, help="dataset folder")
         if name != "calibrate":
-            sp.add_argument("--trial", nargs="+", metavar="NAME", default=None, help="trials (default: every usable one)")
+            sp.add_argument("--trial", nargs="+", action="extend", metavar="NAME", default=None,
+                            help="trials (repeatable; default: every usable one)")
             sp.add_argument("--out", metavar="DIR", default=None, help="output folder")
             sp.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
         sp.add_argument("--json", action="store_true", help="print the result as JSON")
