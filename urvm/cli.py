@@ -135,10 +135,20 @@ def cmd_simulate(args) -> int:
         summary["replay"] = args.replay
     if args.json:
         print(json.dumps(summary, indent=2, default=str))
+    elif "metrics" in summary:
+        m = summary["metrics"]
+        pe, oe, cmd = m["position_error"], m["orientation_error"], m["command"]
+        print(f"scenario {summary['scenario']}, controller {summary['controller']}, {m['duration_s']:g} s")
+        print(f"  position error:    area {pe['area_m_s']:.4g} m s, peak {pe['peak_m']:.4g} m, final {pe['final_m']:.4g} m")
+        print(f"  orientation error: area {oe['area_rad_s']:.4g} rad s, peak {np.degrees(oe['peak_rad']):.3g} deg, "
+              f"final {np.degrees(oe['final_rad']):.3g} deg")
+        print(f"  commanded wrench:  RMS {cmd['force']['rms_N']:.4g} N, {cmd['moment']['rms_Nm']:.4g} N m")
+        for key in ("result_file", "replay"):
+            if key in summary:
+                print(f"  {key}: {summary[key]}")
     else:
         for key, value in summary.items():
-            if key not in ("meta",):
-                print(f"{key}: {value}")
+            print(f"{key}: {value}")
     return 0
 
 
