@@ -398,7 +398,9 @@ def run_campaign(path_or_campaign, out_dir, *, workers: int | None = None, sched
     progress : callable ``(done, total, note)``, optional
         Called as runs complete; ``note`` says the rate (runs/min), time left and failures.
     overrides : sequence of str
-        Extra ``key=value`` overrides of the base scenario (e.g. ``["duration=2"]``).
+        ``key=value`` strings (the command line's ``--set``): campaign fields such as
+        ``samples=5`` or ``seed=3``, else overrides of the base scenario such as
+        ``duration=2`` (:func:`urvm.campaign.spec.load_campaign`).
     rerun_failed : bool
         Also recompute runs whose stored result is a failure.
     report : bool
