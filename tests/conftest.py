@@ -113,3 +113,24 @@ def random_state(system, seed=0, speed=1.0):
     q[7:] = rng.uniform(-2.0, 2.0, size=system.nq - 7)
     v = speed * rng.normal(size=system.nv)
     return q, v
+
+
+class StandInPD:
+    """A body-frame PD station keeper for tests that need a controller but not the real ones."""
+
+    def __init__(self, name, dt, scale=1.0):
+        self.name, self.dt = name, dt
+        self.kp = scale * np.array([2000.0, 2000, 2000, 3000, 3000, 3000])
+        self.kd = np.array([3000.0, 3000, 3000, 2000, 2000, 2000])
+
+    def reset(self):
+        pass
+
+    def step(self, m):
+        x, y, z, w = m.q[3:7]
+        R = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                      [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                      [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+        e = m.eta
+        return np.concatenate([-self.kp[:3] * (R.T @ e[:3]) - self.kd[:3] * m.nu[:3],
+                               -self.kp[3:] * e[3:] - self.kd[3:] * m.nu[3:]])

@@ -10,30 +10,11 @@ import pytest
 from urvm.sim.reproduce import PAPER, SUMMARY_SCHEMA, reproduce
 from urvm.sim.result import Result
 
-
-class PD:
-    """A body-frame PD station keeper: used only when the controller registry is not there."""
-
-    def __init__(self, name, dt, scale):
-        self.name, self.dt = name, dt
-        self.kp = scale * np.array([2000.0, 2000, 2000, 3000, 3000, 3000])
-        self.kd = np.array([3000.0, 3000, 3000, 2000, 2000, 2000])
-
-    def reset(self):
-        pass
-
-    def step(self, m):
-        x, y, z, w = m.q[3:7]
-        R = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                      [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                      [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
-        e = m.eta
-        return np.concatenate([-self.kp[:3] * (R.T @ e[:3]) - self.kd[:3] * m.nu[:3],
-                               -self.kp[3:] * e[3:] - self.kd[3:] * m.nu[3:]])
+from conftest import StandInPD
 
 
 def pd_factory(name, system, *, dt, model_error, feedforward, **gains):
-    return PD(name, dt, {"smc": 1.0, "hinf": 0.7, "smc+hinf": 2.0}.get(name, 1.0))
+    return StandInPD(name, dt, {"smc": 1.0, "hinf": 0.7, "smc+hinf": 2.0}.get(name, 1.0))
 
 
 def factory():

@@ -39,7 +39,6 @@ import hashlib
 import itertools
 import json
 import math
-import tomllib
 import zlib
 from dataclasses import dataclass
 from pathlib import Path
@@ -49,7 +48,7 @@ import numpy as np
 import yaml
 
 from urvm.errors import ScenarioError
-from urvm.sim.scenario import Scenario, apply_overrides, load_scenario, parse_controller_name, scenario_to_dict
+from urvm.sim.scenario import Scenario, apply_overrides, load_scenario, parse_controller_name, read_mapping, scenario_to_dict
 
 __all__ = [
     "Campaign",
@@ -511,19 +510,7 @@ def list_campaigns() -> dict[str, str]:
 
 
 def _read(path: Path) -> dict:
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise ScenarioError(f"file {path}: cannot read ({exc.strerror})") from None
-    try:
-        data = tomllib.loads(text) if path.suffix == ".toml" else yaml.safe_load(text)
-    except (tomllib.TOMLDecodeError, yaml.YAMLError) as exc:
-        raise ScenarioError(f"file {path}: malformed {'TOML' if path.suffix == '.toml' else 'YAML'}: {exc}") from None
-    data = {} if data is None else data
-    if not isinstance(data, dict):
-        raise ScenarioError(f"file {path}: a campaign file must hold a mapping")
-    data.setdefault("name", path.stem)
-    return data
+    return read_mapping(path, "campaign")
 
 
 def _resolve(name_or_path) -> Path:

@@ -429,7 +429,11 @@ def scenarios_dir() -> Path:
     return Path(__file__).resolve().parent.parent / "scenarios"
 
 
-def _read(path: Path) -> dict:
+def read_mapping(path: Path, what: str = "scenario", expected: str = "") -> dict:
+    """The mapping of a YAML or TOML file, its ``name`` defaulting to the file's stem.
+
+    Errors (unreadable, malformed, not a mapping) are :class:`ScenarioError` naming the file.
+    """
     try:
         text = path.read_text()
     except OSError as exc:
@@ -441,9 +445,13 @@ def _read(path: Path) -> dict:
     if data is None:
         data = {}
     if not isinstance(data, dict):
-        raise ScenarioError(f"file {path}: a scenario file must hold a mapping of {_valid_keys(Scenario)}")
+        raise ScenarioError(f"file {path}: a {what} file must hold a mapping{expected}")
     data.setdefault("name", path.stem)
     return data
+
+
+def _read(path: Path) -> dict:
+    return read_mapping(path, "scenario", f" of {_valid_keys(Scenario)}")
 
 
 def list_scenarios() -> dict[str, str]:
