@@ -31,41 +31,16 @@ import control
 
 from urvm.control import hinf
 from urvm.control.hinf import hinfsyn_lmi
-from urvm.control.mixsyn import fossen_linear_model, mixed_sensitivity_plant, paper_weights
+from urvm.control.mixsyn import mixed_sensitivity_plant, paper_weights
+from urvm.control.mixsyn import sf30k_linear_model as rexrov_linear_model
 
 try:
     from benchmarks.machine import header
 except ImportError:  # run as a script from the folder
     from machine import header
 
-G_ACC = 9.80665  # m/s^2
 
 
-def rexrov_linear_model() -> control.StateSpace:
-    """Linearized RexROV (the same construction as tests/test_hinf_lmi.py): ROS figures
-    turned into FRD, CB 0.3 m above CG, restoring stiffness of Fossen's g(eta)."""
-    m = 1862.87
-    R = np.diag([1.0, -1.0, -1.0])
-    I_ros = np.array([[525.39, 1.44, 33.41], [1.44, 794.20, 2.6], [33.41, 2.6, 691.23]])
-    M_rb = np.block([[m * np.eye(3), np.zeros((3, 3))], [np.zeros((3, 3)), R @ I_ros @ R]])
-    MA = np.array(
-        [
-            [779.79, -6.8773, -103.32, 8.5426, -165.54, -7.8033],
-            [-6.8773, 1222, 51.29, 409.44, -5.8488, 62.726],
-            [-103.32, 51.29, 3659.9, 6.1112, -386.42, 10.774],
-            [8.5426, 409.44, 6.1112, 534.9, -10.027, 21.019],
-            [-165.54, -5.8488, -386.42, -10.027, 842.69, -1.1162],
-            [-7.8033, 62.726, 10.775, 21.019, -1.1162, 224.32],
-        ]
-    )
-    T = np.diag([1.0, -1, -1, 1, -1, -1])
-    M_a = T @ (0.5 * (MA + MA.T)) @ T
-    D = np.diag([74.82, 69.48, 728.4, 268.8, 309.77, 105.0])
-    W, B = m * G_ACC, 1028.0 * G_ACC * 1.83826
-    K = np.zeros((6, 6))
-    K[0, 4], K[1, 3] = W - B, -(W - B)
-    K[3, 3] = K[4, 4] = 0.3 * B
-    return fossen_linear_model(M_rb + M_a, D, K)
 
 
 def reference_problems() -> list[tuple[str, control.StateSpace, int, int, float, str]]:

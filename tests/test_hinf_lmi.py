@@ -26,12 +26,12 @@ import control
 import cvxpy as cp
 
 from urvm.control.hinf import closed_loop, hinf_norm, hinfsyn_lmi, reduce_controller, uncontrollable_unstable_modes
-from urvm.control.mixsyn import fossen_linear_model, mixed_sensitivity_plant, paper_weights
+from urvm.control.mixsyn import mixed_sensitivity_plant, paper_weights
+from urvm.control.mixsyn import sf30k_linear_model as rexrov_linear_model
 from urvm.errors import ControllerError, SynthesisError
 
 pytestmark = pytest.mark.filterwarnings("ignore:connect\\(\\) is deprecated:FutureWarning")
 
-G_ACC = 9.80665  # m/s^2, standard gravity
 
 
 def _has_slycot() -> bool:
@@ -121,42 +121,6 @@ def sgc97_example7_plant() -> control.StateSpace:
     return control.ss(A, np.hstack([B1, B2]), np.vstack([C1, C2]), np.block([[D11, D12], [D21, D22]]))
 
 
-def rexrov_linear_model() -> control.StateSpace:
-    """Linearized SF 30k / RexROV work-class vehicle, wrench [N, N m] to pose [m, rad].
-
-    Figures of /work/shared/DESIGN.md (Berg 2012, as in UUV Simulator's RexROV), given in
-    the ROS body convention (x forward, y left, z up) and turned into FRD with
-    T = diag(1, -1, -1) per 3-block. Rigid body about its centre of mass (the body origin),
-    centre of buoyancy 0.3 m above it (z_b = -0.3 m in FRD). Restoring stiffness: the
-    Jacobian at rest of Fossen's (2011) g(eta) for a submerged vehicle (chapter 4):
-    K44 = K55 = z_g W - z_b B, and (W - B) couplings surge-pitch and sway-roll.
-    """
-    m = 1862.87  # kg
-    I_ros = np.array([[525.39, 1.44, 33.41], [1.44, 794.20, 2.6], [33.41, 2.6, 691.23]])  # kg m^2
-    R = np.diag([1.0, -1.0, -1.0])
-    M_rb = np.block([[m * np.eye(3), np.zeros((3, 3))], [np.zeros((3, 3)), R @ I_ros @ R]])
-    MA_ros = np.array(
-        [
-            [779.79, -6.8773, -103.32, 8.5426, -165.54, -7.8033],
-            [-6.8773, 1222, 51.29, 409.44, -5.8488, 62.726],
-            [-103.32, 51.29, 3659.9, 6.1112, -386.42, 10.774],
-            [8.5426, 409.44, 6.1112, 534.9, -10.027, 21.019],
-            [-165.54, -5.8488, -386.42, -10.027, 842.69, -1.1162],
-            [-7.8033, 62.726, 10.775, 21.019, -1.1162, 224.32],
-        ]
-    )
-    MA_ros = 0.5 * (MA_ros + MA_ros.T)  # the published matrix is off by 1e-3 in one pair
-    T = np.diag([1.0, -1, -1, 1, -1, -1])
-    M_a = T @ MA_ros @ T
-    D_lin = np.diag([74.82, 69.48, 728.4, 268.8, 309.77, 105.0])  # N s/m, N m s/rad
-    W = m * G_ACC  # N
-    B = 1028.0 * G_ACC * 1.83826  # N, rho g V
-    z_g, z_b = 0.0, -0.3  # m, FRD
-    K = np.zeros((6, 6))
-    K[0, 4] = W - B
-    K[1, 3] = -(W - B)
-    K[3, 3] = K[4, 4] = z_g * W - z_b * B
-    return fossen_linear_model(M_rb + M_a, D_lin, K)
 
 
 # --------------------------------------------------------------------------------------

@@ -12,6 +12,7 @@ import urvm
 from urvm.control.linearize import euler_to_quaternion, linearize, plant_jacobian
 from urvm.control.vehicle_model import VehicleModel, rotation_from_quaternion
 from urvm.errors import ControllerError
+from urvm.model import published as pub
 
 G = 9.80665
 RHO = 1028.0
@@ -29,27 +30,16 @@ def _fossen_hover_model():
     The URDF states the inertia in ROS axes (x fwd, y left, z up): in FRD it is T I T with
     T = diag(1, -1, -1). The added mass is written in SNAME (FRD) axes; symmetrized.
     """
-    m = 1862.87
-    ixx, ixy, ixz, iyy, iyz, izz = 525.39, 1.44, 33.41, 794.20, 2.6, 691.23
-    I_ros = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+    m = pub.SF30K_MASS
+    I_ros = pub.sf30k_inertia_matrix()
     T = np.diag([1.0, -1.0, -1.0])
     M_RB = np.zeros((6, 6))
     M_RB[:3, :3] = m * np.eye(3)
     M_RB[3:, 3:] = T @ I_ros @ T
-    M_A = np.array(
-        [
-            [779.79, -6.8773, -103.32, 8.5426, -165.54, -7.8033],
-            [-6.8773, 1222, 51.29, 409.44, -5.8488, 62.726],
-            [-103.32, 51.29, 3659.9, 6.1112, -386.42, 10.774],
-            [8.5426, 409.44, 6.1112, 534.9, -10.027, 21.019],
-            [-165.54, -5.8488, -386.42, -10.027, 842.69, -1.1162],
-            [-7.8033, 62.726, 10.775, 21.019, -1.1162, 224.32],
-        ]
-    )
-    M_A = 0.5 * (M_A + M_A.T)
-    D = np.diag([74.82, 69.48, 728.4, 268.8, 309.77, 105.0])
+    M_A = 0.5 * (pub.SF30K_ADDED_MASS + pub.SF30K_ADDED_MASS.T)
+    D = np.diag(pub.SF30K_LINEAR_DAMPING)
     W = m * G
-    Bf = RHO * 1.83826 * G
+    Bf = RHO * pub.SF30K_VOLUME * G
     xg = yg = zg = 0.0
     xb, yb, zb = 0.0, 0.0, -0.3  # centre of buoyancy 0.3 m above the centre of mass (z down)
     K = np.zeros((6, 6))

@@ -31,6 +31,7 @@ except ModuleNotFoundError:  # Python 3.10
     tomllib = pytest.importorskip("tomli")
 
 from urvm.hydro import geometry
+from urvm.model import published as pub
 
 MODELS = Path(__file__).resolve().parents[1] / "models" / "urdf"
 URDFS = ["workclass_rov.urdf", "arm3_workclass.urdf", "oberon7_class.urdf", "bluerov2_heavy.urdf", "alpha5.urdf"]
@@ -192,29 +193,18 @@ def test_workclass_rov_figures():
     # Berg (2012) / UUV Simulator RexROV, as quoted in DESIGN.md.
     root = parse("workclass_rov.urdf")
     base = links(root)["base_link"]
-    assert float(base.find("inertial/mass").get("value")) == 1862.87
+    assert float(base.find("inertial/mass").get("value")) == pub.SF30K_MASS
     I = base.find("inertial/inertia")
-    assert [float(I.get(k)) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")] == [525.39, 1.44, 33.41, 794.2, 2.6, 691.23]
+    assert {k: float(I.get(k)) for k in pub.SF30K_INERTIA} == pub.SF30K_INERTIA
     block = hydro_blocks(root)["base_link"]
     assert float(block.findtext("volume")) == 1.83826
     np.testing.assert_array_equal(floats(block.findtext("center_of_buoyancy")), [0.0, 0.0, 0.3])
     model = block.find("hydrodynamic_model")
     A = floats(model.findtext("added_mass")).reshape(6, 6)
-    published = np.array(
-        [
-            [779.79, -6.8773, -103.32, 8.5426, -165.54, -7.8033],
-            [-6.8773, 1222, 51.29, 409.44, -5.8488, 62.726],
-            [-103.32, 51.29, 3659.9, 6.1112, -386.42, 10.774],
-            [8.5426, 409.44, 6.1112, 534.9, -10.027, 21.019],
-            [-165.54, -5.8488, -386.42, -10.027, 842.69, -1.1162],
-            [-7.8033, 62.726, 10.775, 21.019, -1.1162, 224.32],
-        ]
-    )
+    published = pub.SF30K_ADDED_MASS
     np.testing.assert_allclose(A, 0.5 * (published + published.T), rtol=0, atol=1e-9)
-    np.testing.assert_allclose(-np.diag(matrix(model.findtext("linear_damping"))), [74.82, 69.48, 728.4, 268.8, 309.77, 105])
-    np.testing.assert_allclose(
-        -np.diag(matrix(model.findtext("quadratic_damping"))), [748.22, 992.53, 1821.01, 672, 774.44, 523.27]
-    )
+    np.testing.assert_allclose(-np.diag(matrix(model.findtext("linear_damping"))), pub.SF30K_LINEAR_DAMPING)
+    np.testing.assert_allclose(-np.diag(matrix(model.findtext("quadratic_damping"))), pub.SF30K_QUADRATIC_DAMPING)
     th = thrusters(root)
     assert [t.get("link") for t in th] == [f"thruster_{i}" for i in range(8)]
     for t in th:

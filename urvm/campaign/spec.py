@@ -48,7 +48,7 @@ import numpy as np
 import yaml
 
 from urvm.errors import ScenarioError
-from urvm.sim.scenario import Scenario, apply_overrides, load_scenario, parse_controller_name, read_mapping, scenario_to_dict
+from urvm.sim.scenario import Scenario, apply_overrides, load_scenario, parse_controller_name, read_mapping, resolve_named_file, scenario_to_dict
 
 __all__ = [
     "Campaign",
@@ -514,17 +514,7 @@ def _read(path: Path) -> dict:
 
 
 def _resolve(name_or_path) -> Path:
-    s = str(name_or_path)
-    if isinstance(name_or_path, Path) or s.endswith(_SUFFIXES) or "/" in s:
-        path = Path(name_or_path)
-        if not path.is_file():
-            raise ScenarioError(f"file {path}: campaign file not found")
-        return path
-    for suffix in _SUFFIXES:
-        path = campaigns_dir() / f"{s}{suffix}"
-        if path.is_file():
-            return path
-    raise ScenarioError(f"unknown campaign '{s}'; shipped campaigns: {', '.join(list_campaigns())}")
+    return resolve_named_file(name_or_path, campaigns_dir(), _SUFFIXES, "campaign", list_campaigns)
 
 
 #: Campaign fields a ``key=value`` given to :func:`load_campaign` may set (the rest go to the base scenario).

@@ -20,7 +20,6 @@ of a force-driven vehicle (``C B = 0``, ``D = 0``).
 from __future__ import annotations
 
 import numpy as np
-import scipy.linalg as sla
 
 import control
 
@@ -319,3 +318,30 @@ def fossen_linear_model(M, D_lin, K_restoring) -> control.StateSpace:
     B = np.vstack([Mi, Z])
     C = np.hstack([Z, I])
     return control.StateSpace(A, B, C, np.zeros((6, 6)))
+
+
+def sf30k_linear_model() -> control.StateSpace:
+    """Linearized SF 30k / RexROV work-class vehicle, wrench [N, N m] to pose [m, rad].
+
+    The H-infinity test problem and benchmark of the paper's synthesis: figures of
+    :mod:`urvm.model.published` turned from the ROS body convention into FRD with
+    T = diag(1, -1, -1) per 3-block (inertia and added mass), the rigid body about its centre
+    of mass, the centre of buoyancy 0.3 m above it (z_b = -0.3 m in FRD), and the restoring
+    stiffness of Fossen's (2011, ch. 4) g(eta) at rest: K44 = K55 = z_g W - z_b B and the
+    (W - B) couplings surge-pitch and sway-roll.
+    """
+    from urvm.model import published as pub
+
+    g = 9.80665  # m/s^2
+    m = pub.SF30K_MASS
+    R = np.diag([1.0, -1.0, -1.0])
+    M_rb = np.block([[m * np.eye(3), np.zeros((3, 3))], [np.zeros((3, 3)), R @ pub.sf30k_inertia_matrix() @ R]])
+    T = np.diag([1.0, -1, -1, 1, -1, -1])
+    M_a = T @ (0.5 * (pub.SF30K_ADDED_MASS + pub.SF30K_ADDED_MASS.T)) @ T
+    W, B = m * g, pub.SF30K_RHO * g * pub.SF30K_VOLUME
+    z_g, z_b = 0.0, -pub.SF30K_COB_ABOVE_COM
+    K = np.zeros((6, 6))
+    K[0, 4] = W - B
+    K[1, 3] = -(W - B)
+    K[3, 3] = K[4, 4] = z_g * W - z_b * B
+    return fossen_linear_model(M_rb + M_a, np.diag(pub.SF30K_LINEAR_DAMPING), K)

@@ -295,7 +295,7 @@ class System:
         M = np.triu(M) + np.triu(M, 1).T
         if not self.options.added_mass:
             return M
-        J, _ = self._hydro(self._zero_v)
+        J = np.concatenate([pin.getJointJacobian(self.model, self.data, j, LOCAL) for j in self._t.joints])
         return M + self._added_mass_term(J)
 
     def _added_mass_term(self, J):

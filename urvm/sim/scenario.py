@@ -464,17 +464,23 @@ def list_scenarios() -> dict[str, str]:
     return out
 
 
-def _resolve(name_or_path) -> Path:
-    if isinstance(name_or_path, Path) or str(name_or_path).endswith(_SCENARIO_SUFFIXES) or "/" in str(name_or_path):
+def resolve_named_file(name_or_path, folder: Path, suffixes: tuple[str, ...], what: str, shipped) -> Path:
+    """A file path as given, or the shipped ``folder/NAME.suffix``; errors name the file or list ``shipped()``."""
+    text = str(name_or_path)
+    if isinstance(name_or_path, Path) or text.endswith(suffixes) or "/" in text:
         path = Path(name_or_path)
         if not path.is_file():
-            raise ScenarioError(f"file {path}: scenario file not found")
+            raise ScenarioError(f"file {path}: {what} file not found")
         return path
-    for suffix in _SCENARIO_SUFFIXES:
-        path = scenarios_dir() / f"{name_or_path}{suffix}"
+    for suffix in suffixes:
+        path = folder / f"{text}{suffix}"
         if path.is_file():
             return path
-    raise ScenarioError(f"unknown scenario '{name_or_path}'; shipped scenarios: {', '.join(list_scenarios())}")
+    raise ScenarioError(f"unknown {what} '{text}'; shipped {what}s: {', '.join(shipped())}")
+
+
+def _resolve(name_or_path) -> Path:
+    return resolve_named_file(name_or_path, scenarios_dir(), _SCENARIO_SUFFIXES, "scenario", list_scenarios)
 
 
 def load_scenario(name_or_path, overrides=()) -> Scenario:
