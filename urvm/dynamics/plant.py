@@ -118,6 +118,9 @@ class _HydroTable:
         # Shortcuts of the hot path: element frames that are the joint frames, one per body in order.
         self.quad_identity = bool(quad) and all(np.allclose(q[1], np.eye(6), atol=1e-15) for q in quad)
         self.quad_in_order = np.array_equal(self.quad_idx, np.arange(n))
+        # The element-frame quadratic and forward-speed damping as applied (flags and scale in).
+        self.quad_Dq = np.array([dmp * opts.damping_scale * q[2] for q in quad]).reshape(-1, 6, 6)
+        self.quad_Dl = np.array([dmp * opts.damping_scale * q[3] for q in quad]).reshape(-1, 6, 6)
         for i, (k, X, Dq, Dl) in enumerate(quad):
             c0 = nf * n + 12 * i
             K[6 * k : 6 * k + 6, c0 : c0 + 6] -= dmp * opts.damping_scale * X.T @ Dq

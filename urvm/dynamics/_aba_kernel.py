@@ -1,0 +1,383 @@
+"""Compiled kernels of :mod:`urvm.dynamics.articulated` (numba; read that module's docstring first).
+
+Conventions are Pinocchio's: spatial vectors ``[linear; angular]`` in each joint's LOCAL frame
+about its origin; a joint's placement in its parent ``(R, p)`` maps child coordinates to the
+parent's, ``x_parent = R x_child + p``. The motion transform parent -> child is
+``X = [[R^T, -R^T [p]x], [0, R^T]]`` and a force goes back child -> parent with ``X^T``.
+
+The arrays of the compiled model (built by :class:`~urvm.dynamics.articulated.CouplingPredictor`):
+
+* ``topo (n+1, 4)`` int: parent, kind, idx_q, idx_v of joint i (row 0, the universe, unused);
+* ``axes (n+1, 3)``: joint axis in the joint frame; ``place (n+1, 12)``: placement R (row-major), p;
+* per slot s (slot i = the bodies on joint i, slot n+1+k = arm k's links welded to the vehicle):
+  ``inertia``, ``added_mass``, ``damping`` (6, 6) each, ``buoyancy (4,)`` = [force along the
+  world's z, centre of buoyancy];
+* quadratic / forward-speed damping elements sorted by slot, ``quad_ptr (n_slots+1)`` their
+  ranges and ``quad_mats (m, 3, 6, 6)`` = [X element <- joint, D_quad, D_lfs];
+* ``arm_roots (n_arms, r)`` (-1 padded), ``arm_mount (n_arms, 3)``; ``fluid`` = [g_N, v_current_N].
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+FREE_FLYER, REVOLUTE, REVOLUTE_UNBOUNDED, PRISMATIC = 0, 1, 2, 3
+
+
+@njit(cache=True)
+def _cross(a, b, out):
+    out[0] = a[1] * b[2] - a[2] * b[1]
+    out[1] = a[2] * b[0] - a[0] * b[2]
+    out[2] = a[0] * b[1] - a[1] * b[0]
+
+
+@njit(cache=True)
+def _matvec6(M, x, out):
+    for r in range(6):
+        acc = 0.0
+        for c in range(6):
+            acc += M[r, c] * x[c]
+        out[r] = acc
+
+
+@njit(cache=True)
+def _motion_to_child(R, p, m, out):
+    """``X m``: a motion of the parent frame in the child frame."""
+    w0, w1, w2 = m[3], m[4], m[5]
+    l0 = m[0] - (p[1] * w2 - p[2] * w1)
+    l1 = m[1] - (p[2] * w0 - p[0] * w2)
+    l2 = m[2] - (p[0] * w1 - p[1] * w0)
+    for r in range(3):
+        out[r] = R[0, r] * l0 + R[1, r] * l1 + R[2, r] * l2
+        out[3 + r] = R[0, r] * w0 + R[1, r] * w1 + R[2, r] * w2
+
+
+@njit(cache=True)
+def _force_to_parent_add(R, p, f, out):
+    """``out += X^T f``: a force of the child frame added in the parent frame."""
+    fl = np.empty(3)
+    for r in range(3):
+        fl[r] = R[r, 0] * f[0] + R[r, 1] * f[1] + R[r, 2] * f[2]
+    for r in range(3):
+        out[r] += fl[r]
+        out[3 + r] += R[r, 0] * f[3] + R[r, 1] * f[4] + R[r, 2] * f[5]
+    out[3] += p[1] * fl[2] - p[2] * fl[1]
+    out[4] += p[2] * fl[0] - p[0] * fl[2]
+    out[5] += p[0] * fl[1] - p[1] * fl[0]
+
+
+@njit(cache=True)
+def _inertia_to_parent_add(R, p, Ia, out):
+    """``out += X^T Ia X`` for a 6 x 6 (articulated) inertia of the child frame."""
+    X = np.zeros((6, 6))
+    for r in range(3):
+        for c in range(3):
+            X[r, c] = R[c, r]
+            X[3 + r, 3 + c] = R[c, r]
+    # -R^T [p]x
+    for r in range(3):
+        a0, a1, a2 = R[0, r], R[1, r], R[2, r]  # row r of R^T
+        X[r, 3] = -(a1 * p[2] - a2 * p[1])
+        X[r, 4] = -(a2 * p[0] - a0 * p[2])
+        X[r, 5] = -(a0 * p[1] - a1 * p[0])
+    T = np.zeros((6, 6))
+    for r in range(6):
+        for c in range(6):
+            acc = 0.0
+            for k in range(6):
+                acc += Ia[r, k] * X[k, c]
+            T[r, c] = acc
+    for r in range(6):
+        for c in range(6):
+            acc = 0.0
+            for k in range(6):
+                acc += X[k, r] * T[k, c]
+            out[r, c] += acc
+
+
+@njit(cache=True)
+def _slot_bias(s, V, oR, inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, out):
+    """``out = v x* (I v) - I [g; 0] - F(v, R)`` for slot ``s`` (module docstring of articulated)."""
+    I = inertia[s]
+    MA = added_mass[s]
+    Iv = np.empty(6)
+    _matvec6(I, V, Iv)
+    t = np.empty(3)
+    w = V[3:6]
+    _cross(w, Iv[0:3], t)
+    out[0], out[1], out[2] = t[0], t[1], t[2]
+    _cross(w, Iv[3:6], t)
+    out[3], out[4], out[5] = t[0], t[1], t[2]
+    _cross(V[0:3], Iv[0:3], t)
+    out[3] += t[0]
+    out[4] += t[1]
+    out[5] += t[2]
+    # gravity on the rigid body, and the current, in body axes
+    gb = np.empty(3)
+    vc = np.empty(3)
+    for r in range(3):
+        gb[r] = oR[0, r] * fluid[0] + oR[1, r] * fluid[1] + oR[2, r] * fluid[2]
+        vc[r] = oR[0, r] * fluid[3] + oR[1, r] * fluid[4] + oR[2, r] * fluid[5]
+    for r in range(6):
+        out[r] -= I[r, 0] * gb[0] + I[r, 1] * gb[1] + I[r, 2] * gb[2]
+    Vr = V.copy()
+    Vr[0] -= vc[0]
+    Vr[1] -= vc[1]
+    Vr[2] -= vc[2]
+    # added mass: Coriolis C_A(nu_r) nu_r = [w x a_l; v_r x a_l + w x a_a], a = M_A nu_r; current M_A [w x v_c; 0]
+    a = np.empty(6)
+    _matvec6(MA, Vr, a)
+    _cross(w, a[0:3], t)
+    out[0] += t[0]
+    out[1] += t[1]
+    out[2] += t[2]
+    _cross(w, a[3:6], t)
+    out[3] += t[0]
+    out[4] += t[1]
+    out[5] += t[2]
+    _cross(Vr[0:3], a[0:3], t)
+    out[3] += t[0]
+    out[4] += t[1]
+    out[5] += t[2]
+    _cross(w, vc, t)
+    for r in range(6):
+        out[r] += MA[r, 0] * t[0] + MA[r, 1] * t[1] + MA[r, 2] * t[2]
+    # linear damping on the relative velocity
+    _matvec6(damping[s], Vr, a)
+    for r in range(6):
+        out[r] += a[r]
+    # quadratic and forward-speed damping, each in its element frame
+    nu = np.empty(6)
+    g = np.empty(6)
+    for e in range(quad_ptr[s], quad_ptr[s + 1]):
+        X = quad_mats[e, 0]
+        _matvec6(X, Vr, nu)
+        _matvec6(quad_mats[e, 1], np.abs(nu) * nu, g)
+        _matvec6(quad_mats[e, 2], nu[0] * nu, a)
+        for r in range(6):
+            g[r] += a[r]
+        for r in range(6):
+            acc = 0.0
+            for c in range(6):
+                acc += X[c, r] * g[c]
+            out[r] += acc
+    # buoyancy at the centre of buoyancy, along the world's -z (NED: up)
+    f = buoyancy[s, 0]
+    down = oR[2, :]
+    _cross(buoyancy[s, 1:4], down, t)
+    for r in range(3):
+        out[r] -= f * down[r]
+        out[3 + r] -= f * t[r]
+
+
+@njit(cache=True)
+def _placement(kind, axis, pl, q, iq, R, p):
+    """Joint i in its parent: placement times the joint's own motion at ``q``."""
+    pj = np.zeros(3)
+    if kind == FREE_FLYER:
+        x, y, z, w = q[iq + 3], q[iq + 4], q[iq + 5], q[iq + 6]
+        Rj = np.empty((3, 3))
+        Rj[0, 0], Rj[0, 1], Rj[0, 2] = 1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)
+        Rj[1, 0], Rj[1, 1], Rj[1, 2] = 2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)
+        Rj[2, 0], Rj[2, 1], Rj[2, 2] = 2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)
+        pj[0], pj[1], pj[2] = q[iq], q[iq + 1], q[iq + 2]
+    elif kind == PRISMATIC:
+        Rj = np.eye(3)
+        for r in range(3):
+            pj[r] = axis[r] * q[iq]
+    else:
+        if kind == REVOLUTE:
+            c, s = math.cos(q[iq]), math.sin(q[iq])
+        else:
+            th = math.atan2(q[iq + 1], q[iq])
+            c, s = math.cos(th), math.sin(th)
+        a0, a1, a2 = axis[0], axis[1], axis[2]
+        k = 1.0 - c
+        Rj = np.empty((3, 3))
+        Rj[0, 0], Rj[0, 1], Rj[0, 2] = c + k * a0 * a0, k * a0 * a1 - s * a2, k * a0 * a2 + s * a1
+        Rj[1, 0], Rj[1, 1], Rj[1, 2] = k * a0 * a1 + s * a2, c + k * a1 * a1, k * a1 * a2 - s * a0
+        Rj[2, 0], Rj[2, 1], Rj[2, 2] = k * a0 * a2 - s * a1, k * a1 * a2 + s * a0, c + k * a2 * a2
+    for r in range(3):
+        r0, r1, r2 = pl[3 * r], pl[3 * r + 1], pl[3 * r + 2]  # row r of the placement's rotation
+        for c2 in range(3):
+            R[r, c2] = r0 * Rj[0, c2] + r1 * Rj[1, c2] + r2 * Rj[2, c2]
+        p[r] = pl[9 + r] + r0 * pj[0] + r1 * pj[1] + r2 * pj[2]
+
+
+@njit(cache=True)
+def _subspace(kind, axis, S):
+    S[:] = 0.0
+    if kind == PRISMATIC:
+        S[0:3] = axis
+    else:
+        S[3:6] = axis
+
+
+@njit(cache=True)
+def _solve_spd6(A, b, x):
+    """``x = A^-1 b`` by Cholesky for a symmetric positive definite 6 x 6 ``A``; False if it is not."""
+    L = np.zeros((6, 6))
+    for j in range(6):
+        d = A[j, j]
+        for k in range(j):
+            d -= L[j, k] * L[j, k]
+        if not d > 0.0:
+            return False
+        L[j, j] = math.sqrt(d)
+        for i in range(j + 1, 6):
+            acc = A[i, j]
+            for k in range(j):
+                acc -= L[i, k] * L[j, k]
+            L[i, j] = acc / L[j, j]
+    y = np.empty(6)
+    for i in range(6):
+        acc = b[i]
+        for k in range(i):
+            acc -= L[i, k] * y[k]
+        y[i] = acc / L[i, i]
+    for i in range(5, -1, -1):
+        acc = y[i]
+        for k in range(i + 1, 6):
+            acc -= L[k, i] * x[k]
+        x[i] = acc / L[i, i]
+    return True
+
+
+@njit(cache=True)
+def predict(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, arm_roots, arm_mount,
+            n_arms, fluid, q, v, tau, a_root, mode, qdd, W):
+    """Accelerations ``qdd`` and junction wrenches ``W`` of one state (in place); returns False
+    when an articulated inertia is not positive definite (a non-physical model)."""
+    n = topo.shape[0] - 1
+    Rl = np.empty((n + 1, 3, 3))
+    pl = np.empty((n + 1, 3))
+    oR = np.empty((n + 1, 3, 3))
+    V = np.zeros((n + 1, 6))
+    C = np.zeros((n + 1, 6))
+    P0 = np.zeros((n + 1, 6))
+    P = np.zeros((n + 1, 6))
+    IA = np.zeros((n + 1, 6, 6))
+    U = np.zeros((n + 1, 6))
+    D = np.ones(n + 1)
+    u = np.zeros(n + 1)
+    A = np.zeros((n + 1, 6))
+    S = np.empty(6)
+    m = np.empty(6)
+    t = np.empty(3)
+    # pass 1: kinematics and the bias forces of the isolated bodies
+    for i in range(1, n + 1):
+        par, kind, iq, iv = topo[i, 0], topo[i, 1], topo[i, 2], topo[i, 3]
+        _placement(kind, axes[i], place[i], q, iq, Rl[i], pl[i])
+        if par == 0:
+            oR[i] = Rl[i]
+        else:
+            for r in range(3):
+                for c in range(3):
+                    oR[i, r, c] = oR[par, r, 0] * Rl[i, 0, c] + oR[par, r, 1] * Rl[i, 1, c] + oR[par, r, 2] * Rl[i, 2, c]
+        if kind == FREE_FLYER:
+            V[i] = v[iv : iv + 6]
+        else:
+            _motion_to_child(Rl[i], pl[i], V[par], V[i])
+            _subspace(kind, axes[i], S)
+            qd = v[iv]
+            for r in range(6):
+                V[i, r] += S[r] * qd
+                m[r] = S[r] * qd
+            # c = v x (S qd) = [w x m_l + v_l x m_a; w x m_a]
+            _cross(V[i, 3:6], m[0:3], t)
+            C[i, 0:3] = t
+            _cross(V[i, 0:3], m[3:6], t)
+            C[i, 0:3] += t
+            _cross(V[i, 3:6], m[3:6], t)
+            C[i, 3:6] = t
+        IA[i] = inertia[i] + added_mass[i]
+        _slot_bias(i, V[i], oR[i], inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, P0[i])
+        P[i] = P0[i]
+    # pass 2: articulated inertias and bias forces, leaves to root
+    Ia = np.empty((6, 6))
+    pa = np.empty(6)
+    for i in range(n, 1, -1):
+        par, kind, iv = topo[i, 0], topo[i, 1], topo[i, 3]
+        _subspace(kind, axes[i], S)
+        _matvec6(IA[i], S, U[i])
+        Di = 0.0
+        sp = 0.0
+        for r in range(6):
+            Di += S[r] * U[i, r]
+            sp += S[r] * P[i, r]
+        if not Di > 0.0:
+            return False
+        D[i] = Di
+        u[i] = tau[iv] - sp
+        for r in range(6):
+            for c in range(6):
+                Ia[r, c] = IA[i, r, c] - U[i, r] * U[i, c] / Di
+        _matvec6(Ia, C[i], pa)
+        for r in range(6):
+            pa[r] += P[i, r] + U[i, r] * u[i] / Di
+        _inertia_to_parent_add(Rl[i], pl[i], Ia, IA[par])
+        _force_to_parent_add(Rl[i], pl[i], pa, P[par])
+    # the vehicle: solved (forward dynamics) or given (hybrid)
+    if mode == 0:
+        for r in range(6):
+            m[r] = tau[topo[1, 3] + r] - P[1, r]
+        if not _solve_spd6(IA[1], m, A[1]):
+            return False
+    else:
+        A[1] = a_root
+    iv1 = topo[1, 3]
+    qdd[iv1 : iv1 + 6] = A[1]
+    # pass 3: accelerations, root to leaves
+    for i in range(2, n + 1):
+        par, kind, iv = topo[i, 0], topo[i, 1], topo[i, 3]
+        _motion_to_child(Rl[i], pl[i], A[par], A[i])
+        acc = 0.0
+        for r in range(6):
+            A[i, r] += C[i, r]
+            acc += U[i, r] * A[i, r]
+        qi = (u[i] - acc) / D[i]
+        qdd[iv] = qi
+        _subspace(kind, axes[i], S)
+        for r in range(6):
+            A[i, r] += S[r] * qi
+    # Newton-Euler backward pass: the force each joint transmits, then each arm's at its mount
+    F = np.zeros((n + 1, 6))
+    for i in range(1, n + 1):
+        _matvec6(inertia[i] + added_mass[i], A[i], F[i])
+        F[i] += P0[i]
+    for i in range(n, 1, -1):
+        _force_to_parent_add(Rl[i], pl[i], F[i], F[topo[i, 0]])
+    on_arm = np.empty(6)
+    for k in range(n_arms):
+        s = n + 1 + k
+        _matvec6(inertia[s] + added_mass[s], A[1], on_arm)
+        _slot_bias(s, V[1], oR[1], inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, m)
+        for r in range(6):
+            on_arm[r] += m[r]
+        for j in range(arm_roots.shape[1]):
+            root = arm_roots[k, j]
+            if root < 0:
+                break
+            _force_to_parent_add(Rl[root], pl[root], F[root], on_arm)
+        f = -on_arm[0:3]
+        _cross(arm_mount[k], f, t)
+        for r in range(3):
+            W[k, r] = f[r]
+            W[k, 3 + r] = -on_arm[3 + r] - t[r]
+    return True
+
+
+@njit(cache=True)
+def predict_batch(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, arm_roots, arm_mount,
+                  n_arms, fluid, Q, V, T, QDD, W):
+    """:func:`predict` for each row; returns the index of the first non-physical state, or -1."""
+    a_root = np.zeros(6)
+    for k in range(Q.shape[0]):
+        ok = predict(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, arm_roots, arm_mount,
+                     n_arms, fluid, Q[k], V[k], T[k], a_root, 0, QDD[k], W[k])
+        if not ok:
+            return k
+    return -1

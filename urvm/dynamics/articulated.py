@@ -1,0 +1,227 @@
+"""The ABA coupling prediction: Featherstone's articulated-body algorithm with added mass, compiled.
+
+The controllers predict the junction wrench from the measured state and the commanded joint
+torques with their own (imperfect) model, inside the control loop (the paper's ref. [9]; issue
+#6 asks for at most 15 microseconds a prediction). Pinocchio's ``aba`` cannot hold an
+anisotropic added mass (``pin.Inertia`` is a rigid body's), and a Python loop over
+Pinocchio's per-body data costs a microsecond a crossing. So this module runs the
+articulated-body algorithm itself, in one compiled call (numba), on the *same* constants as
+the plant: the Pinocchio model's tree, joint placements and rigid inertias, and the plant's
+hydrodynamic tables (:class:`urvm.dynamics.plant._HydroTable`).
+
+Each body ``i`` obeys, in its LOCAL frame about its joint origin (Pinocchio's order
+``[linear; angular]``),
+
+    (I_i + M_A,i) a_i + p_i = f_i - sum_children X^T f_c
+
+    p_i = v_i x* (I_i v_i) - I_i [g_i; 0] - F_i(v_i, R_i)
+
+with ``F_i`` every hydrodynamic force that does not multiply the acceleration: the added-mass
+Coriolis force ``-C_A(nu_r) nu_r``, the current's ``-M_A [w x v_c; 0]``, linear, quadratic and
+forward-speed damping on the velocity relative to the current, and buoyancy at the centre of
+buoyancy (Fossen 2011, Eq. 10.1 body by body; the same force as the plant's). The articulated
+inertias are general symmetric 6 x 6 matrices, which the ABA's recursions never assumed rigid
+(Featherstone 2008, sec. 7.3): added mass enters exactly, not as a lagged force. The vehicle
+is the free-flyer root. Two modes:
+
+* forward dynamics: ``tau = [wrench_B; tau_joints]`` gives every acceleration;
+* hybrid: the vehicle's acceleration is given (a feedforward's aim), the arm joints get theirs
+  from their torques.
+
+A Newton-Euler backward pass then gives the force each joint transmits, and the junction wrench
+of every arm at its mount as the plant defines it (:meth:`urvm.dynamics.plant.System.junction_wrenches`):
+the arm's links welded to the vehicle are part of the arm. The results equal the plant's
+Pinocchio path to round-off (``tests/test_articulated.py``, 1e-9 relative).
+
+Supported joints: the free-flyer root, and revolute (aligned, unaligned, unbounded) and
+prismatic (aligned, unaligned) joints below it; another joint type raises ``ModelError``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from urvm.errors import ModelError, SimulationError
+from urvm.model.build import GRAVITY, VEHICLE_JOINT
+
+# Joint kinds of the compiled model.
+FREE_FLYER, REVOLUTE, REVOLUTE_UNBOUNDED, PRISMATIC = 0, 1, 2, 3
+
+_KINDS = {
+    "JointModelFreeFlyer": FREE_FLYER,
+    "JointModelRX": REVOLUTE, "JointModelRY": REVOLUTE, "JointModelRZ": REVOLUTE,
+    "JointModelRevoluteUnaligned": REVOLUTE,
+    "JointModelRUBX": REVOLUTE_UNBOUNDED, "JointModelRUBY": REVOLUTE_UNBOUNDED, "JointModelRUBZ": REVOLUTE_UNBOUNDED,
+    "JointModelRevoluteUnboundedUnaligned": REVOLUTE_UNBOUNDED,
+    "JointModelPX": PRISMATIC, "JointModelPY": PRISMATIC, "JointModelPZ": PRISMATIC,
+    "JointModelPrismaticUnaligned": PRISMATIC,
+}
+
+_kernels = None
+
+
+def _compile():
+    """The numba kernels, compiled (or loaded from numba's cache) on first use."""
+    global _kernels
+    if _kernels is None:
+        from urvm.dynamics import _aba_kernel
+
+        _kernels = _aba_kernel
+    return _kernels
+
+
+class CouplingPredictor:
+    """Articulated-body prediction of accelerations and junction wrenches for one System.
+
+    Parameters
+    ----------
+    system : urvm.System
+        The model that predicts, e.g. a controller's ``plant.scaled(added_mass=1.2, damping=1.2)``.
+        Its options (added mass, damping, buoyancy, gravity, current, arm hydrodynamics) are
+        those of the prediction.
+
+    Examples
+    --------
+    >>> import urvm
+    >>> system = urvm.load_system("paper")
+    >>> predictor = CouplingPredictor(system)
+    >>> qdd, W = predictor.predict(system.neutral(), np.zeros(9), np.zeros(9))
+    >>> W.shape
+    (1, 6)
+    """
+
+    def __init__(self, system):
+        model = system.model
+        n = model.njoints - 1
+        name = system.name
+        if n < 1 or model.joints[VEHICLE_JOINT].shortname() != "JointModelFreeFlyer" or model.parents[VEHICLE_JOINT] != 0:
+            raise ModelError("the coupling predictor needs the vehicle as the free-flyer root joint", file=name, field="joints")
+        topo = np.zeros((n + 1, 4), dtype=np.int64)  # parent, kind, idx_q, idx_v
+        axes = np.zeros((n + 1, 3))
+        place = np.zeros((n + 1, 12))  # joint placement in the parent joint: R (row-major), p
+        for i in range(1, n + 1):
+            joint = model.joints[i]
+            kind = _KINDS.get(joint.shortname())
+            if kind is None or (kind == FREE_FLYER) != (i == VEHICLE_JOINT) or model.parents[i] == 0 and i != VEHICLE_JOINT:
+                raise ModelError(
+                    f"joint '{model.names[i]}' is a {joint.shortname()}, which the coupling predictor does not support "
+                    "(free-flyer root; revolute and prismatic joints below it)", file=name, body=model.names[i], field="joint type")
+            topo[i] = (model.parents[i], kind, joint.idx_q, joint.idx_v)
+            if kind != FREE_FLYER:
+                jdata = joint.createData()
+                joint.calc(jdata, pin.neutral(model))
+                S = np.asarray(jdata.S).reshape(6)
+                axes[i] = S[3:] if kind in (REVOLUTE, REVOLUTE_UNBOUNDED) else S[:3]
+            M = model.jointPlacements[i]
+            place[i, :9], place[i, 9:] = M.rotation.ravel(), M.translation
+        n_arms = len(system.arms)
+        n_slots = n + 1 + n_arms  # slot i: joint i's bodies; slot n + 1 + k: arm k's links welded to the vehicle
+        inertia = np.zeros((n_slots, 6, 6))
+        for i in range(1, n + 1):
+            inertia[i] = model.inertias[i].matrix()
+        added_mass = np.zeros((n_slots, 6, 6))
+        damping = np.zeros((n_slots, 6, 6))
+        buoyancy = np.zeros((n_slots, 4))  # buoyancy force along the world's z, N, and the centre of buoyancy
+        quad_slot, quad_mats = [], []
+        tables = [(system._t, None)] + [(t, n + 1 + k) for k, t in enumerate(system._arm_fixed)]
+        opts = system.options
+        for table, fixed_slot in tables:
+            for k, j in enumerate(table.joints):
+                s = j if fixed_slot is None else fixed_slot
+                added_mass[s] += float(opts.added_mass) * table.MA[k]
+                damping[s] += float(opts.damping) * table.DL[k]
+                buoyancy[s, 0] += -float(opts.buoyancy) * table.rhoV[k] * GRAVITY
+                buoyancy[s, 1:] = table.cob[k]
+            for e, k in enumerate(table.quad_idx):
+                s = table.joints[k] if fixed_slot is None else fixed_slot
+                quad_slot.append(s)
+                quad_mats.append(np.stack([table.quad_X[e], table.quad_Dq[e], table.quad_Dl[e]]))
+        arm_roots = np.full((max(n_arms, 1), max([len(a.root_joints) for a in system.arms], default=1)), -1, dtype=np.int64)
+        arm_mount = np.zeros((max(n_arms, 1), 3))
+        for k, arm in enumerate(system.arms):
+            arm_roots[k, : len(arm.root_joints)] = arm.root_joints
+            arm_mount[k] = model.frames[arm.mount_frame_id].placement.translation
+            inertia[n + 1 + k] = arm.fixed_inertia.matrix()
+        order = np.argsort(quad_slot, kind="stable")
+        quad_ptr = np.searchsorted(np.asarray(quad_slot, dtype=np.int64)[order], np.arange(n_slots + 1)).astype(np.int64)
+        quad_mats = np.array(quad_mats).reshape(-1, 3, 6, 6)[order]
+        fluid = np.concatenate([model.gravity.linear, np.asarray(opts.current_N, dtype=float)])
+        self.system = system
+        self.nq, self.nv, self.n_arms = model.nq, model.nv, n_arms
+        self._args = (
+            topo, axes, place, inertia, added_mass, damping, buoyancy,
+            quad_ptr, np.ascontiguousarray(quad_mats),
+            arm_roots, arm_mount, n_arms, fluid,
+        )
+        self._kernels = _compile()
+
+    # ----------------------------------------------------------------- one state
+    def predict(self, q, v, tau) -> tuple[np.ndarray, np.ndarray]:
+        """Accelerations and junction wrenches from the state and the generalized input.
+
+        Parameters
+        ----------
+        q : (nq,) array
+            Configuration (position in N, quaternion x y z w of R_NB, joints).
+        v : (nv,) array
+            ``[nu_B, joint rates]``.
+        tau : (nv,) array
+            ``[wrench_B, tau_joints]``: body wrench on the vehicle (body frame, about its origin)
+            and joint torques.
+
+        Returns
+        -------
+        qdd : (nv,) array
+        wrenches : (n_arms, 6) array
+            ``[force, moment]`` each arm exerts on the vehicle, body frame, moment about the
+            arm's mount (as :meth:`System.junction_wrenches`).
+        """
+        qdd = np.empty(self.nv)
+        W = np.empty((self.n_arms, 6))
+        if not self._kernels.predict(*self._args, q, v, tau, _NO_ROOT, 0, qdd, W):
+            self._not_physical(q, v)
+        return qdd, W
+
+    def predict_hybrid(self, q, v, nu_dot, tau_joint) -> tuple[np.ndarray, np.ndarray]:
+        """As :meth:`predict`, with the vehicle's acceleration ``nu_dot`` (body frame) given.
+
+        The arm joints' accelerations follow from their torques ``tau_joint`` with the vehicle
+        moving as given; the wrench on the vehicle that this takes is not needed.
+        """
+        qdd = np.empty(self.nv)
+        W = np.empty((self.n_arms, 6))
+        tau = np.empty(self.nv)
+        tau[:6] = 0.0
+        tau[6:] = tau_joint
+        if not self._kernels.predict(*self._args, q, v, tau, np.asarray(nu_dot, dtype=float), 1, qdd, W):
+            self._not_physical(q, v)
+        return qdd, W
+
+    def forward_dynamics(self, q, v, tau) -> np.ndarray:
+        """Accelerations only (as :meth:`System.forward_dynamics`)."""
+        return self.predict(q, v, tau)[0]
+
+    # ----------------------------------------------------------------- many states
+    def predict_batch(self, Q, V, T) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`predict` for each row of ``Q`` (N, nq), ``V`` (N, nv), ``T`` (N, nv): one compiled loop.
+
+        Returns ``(N, nv)`` accelerations and ``(N, n_arms, 6)`` junction wrenches.
+        """
+        Q, V, T = (np.ascontiguousarray(x, dtype=float) for x in (Q, V, T))
+        if Q.ndim != 2 or Q.shape[1] != self.nq or V.shape != (len(Q), self.nv) or T.shape != V.shape:
+            raise ValueError(f"predict_batch wants Q (N, {self.nq}), V and T (N, {self.nv}); got {Q.shape}, {V.shape}, {T.shape}")
+        QDD = np.empty((len(Q), self.nv))
+        W = np.empty((len(Q), self.n_arms, 6))
+        bad = self._kernels.predict_batch(*self._args, Q, V, T, QDD, W)
+        if bad >= 0:
+            self._not_physical(Q[bad], V[bad], f"row {bad}: ")
+        return QDD, W
+
+    def _not_physical(self, q, v, where=""):
+        raise SimulationError(
+            f"{where}an articulated inertia of '{self.system.name}' is not positive definite at q = {q}: "
+            "the model has a body with no mass, added mass or inertia along a joint's axis", state=(q, v))
+
+
+_NO_ROOT = np.zeros(6)
