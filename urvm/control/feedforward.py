@@ -17,8 +17,9 @@ of the model's vehicle body (:class:`~urvm.control.vehicle_model.VehicleModel` w
 ``include_arms=False``). The arm rows of the model's equations of motion then give the arm's
 accelerations, ``M_aa qdd_a = tau_joint - b_a - M_av nu_dot*``, and the junction wrenches at
 ``(nu_dot*, qdd_a)`` are the ones that make the vehicle rows hold with
-``tau_B = u - sum T w`` (Newton-Euler split at the mounts). One mass matrix, one bias and one
-RNEA per step, no iteration. When the model is exact the arm's whole effect is removed, so the
+``tau_B = u - sum T w`` (Newton-Euler split at the mounts). That is the hybrid mode of the
+compiled articulated-body predictor (:meth:`~urvm.dynamics.articulated.CouplingPredictor.predict_hybrid`):
+one call of a few microseconds per step, no iteration. When the model is exact the arm's whole effect is removed, so the
 base controller should be built on the vehicle alone (:func:`~urvm.control.registry.make_controller`
 does so).
 """
@@ -50,14 +51,17 @@ def predicted_coupling(model_system, q, v, tau_joint, wrench_B) -> np.ndarray:
     tau = np.empty(model_system.nv)
     tau[:6] = wrench_B
     tau[6:] = tau_joint
-    qdd = model_system.forward_dynamics(q, v, tau)
-    W = model_system.junction_wrenches(q, v, qdd)
+    _, W = model_system.predictor().predict(q, v, tau)
+    mounts = [model_system.model.frames[arm.mount_frame_id].placement.translation for arm in model_system.arms]
+    return _at_body_origin(W, mounts)
+
+
+def _at_body_origin(W, mounts) -> np.ndarray:
+    """Sum of junction wrenches ``W`` (n_arms, 6), each about its mount, moved to the body origin."""
     total = np.zeros(6)
-    for arm, w in zip(model_system.arms, W):
-        p = model_system.model.frames[arm.mount_frame_id].placement.translation
-        f = w[:3]
-        total[:3] += f
-        total[3:] += w[3:] + np.cross(p, f)
+    for p, w in zip(mounts, W):
+        total[:3] += w[:3]
+        total[3:] += w[3:] + np.cross(p, w[:3])
     return total
 
 
@@ -101,6 +105,7 @@ class CouplingFeedforward:
         self.name = getattr(controller, "name", type(controller).__name__) + "+ff"
         self.last_coupling = np.zeros(6)
         self._mounts = [model_system.model.frames[a.mount_frame_id].placement.translation.copy() for a in model_system.arms]
+        self._predictor = self.model_system.predictor()
 
     def reset(self) -> None:
         self.controller.reset()
@@ -110,20 +115,10 @@ class CouplingFeedforward:
         """The arms' wrench on the vehicle (body origin) when the vehicle moves as if alone under ``u``."""
         from urvm.control.vehicle_model import rotation_from_quaternion
 
-        ms = self.model_system
         q, v = m.q, m.v
         nu_dot = self.vehicle.acceleration(rotation_from_quaternion(q[3:7]), v[:6], u)
-        M = ms.mass_matrix(q)
-        b = ms.bias(q, v)
-        qdd = np.empty(ms.nv)
-        qdd[:6] = nu_dot
-        qdd[6:] = np.linalg.solve(M[6:, 6:], m.tau_joint - b[6:] - M[6:, :6] @ nu_dot)
-        W = ms.junction_wrenches(q, v, qdd)
-        total = np.zeros(6)
-        for p, w in zip(self._mounts, W):
-            total[:3] += w[:3]
-            total[3:] += w[3:] + np.cross(p, w[:3])
-        return total
+        _, W = self._predictor.predict_hybrid(q, v, nu_dot, m.tau_joint)
+        return _at_body_origin(W, self._mounts)
 
     def step(self, m: Measurement) -> np.ndarray:
         u = np.asarray(self.controller.step(m), dtype=float)

@@ -58,21 +58,23 @@ def _motion_to_child(R, p, m, out):
 @njit(cache=True)
 def _force_to_parent_add(R, p, f, out):
     """``out += X^T f``: a force of the child frame added in the parent frame."""
-    fl = np.empty(3)
+    f0 = R[0, 0] * f[0] + R[0, 1] * f[1] + R[0, 2] * f[2]
+    f1 = R[1, 0] * f[0] + R[1, 1] * f[1] + R[1, 2] * f[2]
+    f2 = R[2, 0] * f[0] + R[2, 1] * f[1] + R[2, 2] * f[2]
+    out[0] += f0
+    out[1] += f1
+    out[2] += f2
     for r in range(3):
-        fl[r] = R[r, 0] * f[0] + R[r, 1] * f[1] + R[r, 2] * f[2]
-    for r in range(3):
-        out[r] += fl[r]
         out[3 + r] += R[r, 0] * f[3] + R[r, 1] * f[4] + R[r, 2] * f[5]
-    out[3] += p[1] * fl[2] - p[2] * fl[1]
-    out[4] += p[2] * fl[0] - p[0] * fl[2]
-    out[5] += p[0] * fl[1] - p[1] * fl[0]
+    out[3] += p[1] * f2 - p[2] * f1
+    out[4] += p[2] * f0 - p[0] * f2
+    out[5] += p[0] * f1 - p[1] * f0
 
 
 @njit(cache=True)
-def _inertia_to_parent_add(R, p, Ia, out):
-    """``out += X^T Ia X`` for a 6 x 6 (articulated) inertia of the child frame."""
-    X = np.zeros((6, 6))
+def _inertia_to_parent_add(R, p, Ia, out, X, T):
+    """``out += X^T Ia X`` for a 6 x 6 (articulated) inertia of the child frame (``X``, ``T``: scratch)."""
+    X[:] = 0.0
     for r in range(3):
         for c in range(3):
             X[r, c] = R[c, r]
@@ -83,7 +85,6 @@ def _inertia_to_parent_add(R, p, Ia, out):
         X[r, 3] = -(a1 * p[2] - a2 * p[1])
         X[r, 4] = -(a2 * p[0] - a0 * p[2])
         X[r, 5] = -(a0 * p[1] - a1 * p[0])
-    T = np.zeros((6, 6))
     for r in range(6):
         for c in range(6):
             acc = 0.0
@@ -99,13 +100,14 @@ def _inertia_to_parent_add(R, p, Ia, out):
 
 
 @njit(cache=True)
-def _slot_bias(s, V, oR, inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, out):
-    """``out = v x* (I v) - I [g; 0] - F(v, R)`` for slot ``s`` (module docstring of articulated)."""
+def _slot_bias(s, V, oR, inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, out, work):
+    """``out = v x* (I v) - I [g; 0] - F(v, R)`` for slot ``s`` (module docstring of articulated);
+    ``work``: 48 floats of scratch."""
     I = inertia[s]
     MA = added_mass[s]
-    Iv = np.empty(6)
+    Iv, a, nu, g, Vr = work[0:6], work[6:12], work[12:18], work[18:24], work[24:30]
+    t, gb, vc = work[30:33], work[33:36], work[36:39]
     _matvec6(I, V, Iv)
-    t = np.empty(3)
     w = V[3:6]
     _cross(w, Iv[0:3], t)
     out[0], out[1], out[2] = t[0], t[1], t[2]
@@ -116,19 +118,16 @@ def _slot_bias(s, V, oR, inertia, added_mass, damping, buoyancy, quad_ptr, quad_
     out[4] += t[1]
     out[5] += t[2]
     # gravity on the rigid body, and the current, in body axes
-    gb = np.empty(3)
-    vc = np.empty(3)
     for r in range(3):
         gb[r] = oR[0, r] * fluid[0] + oR[1, r] * fluid[1] + oR[2, r] * fluid[2]
         vc[r] = oR[0, r] * fluid[3] + oR[1, r] * fluid[4] + oR[2, r] * fluid[5]
     for r in range(6):
         out[r] -= I[r, 0] * gb[0] + I[r, 1] * gb[1] + I[r, 2] * gb[2]
-    Vr = V.copy()
+    Vr[:] = V
     Vr[0] -= vc[0]
     Vr[1] -= vc[1]
     Vr[2] -= vc[2]
     # added mass: Coriolis C_A(nu_r) nu_r = [w x a_l; v_r x a_l + w x a_a], a = M_A nu_r; current M_A [w x v_c; 0]
-    a = np.empty(6)
     _matvec6(MA, Vr, a)
     _cross(w, a[0:3], t)
     out[0] += t[0]
@@ -150,15 +149,14 @@ def _slot_bias(s, V, oR, inertia, added_mass, damping, buoyancy, quad_ptr, quad_
     for r in range(6):
         out[r] += a[r]
     # quadratic and forward-speed damping, each in its element frame
-    nu = np.empty(6)
-    g = np.empty(6)
     for e in range(quad_ptr[s], quad_ptr[s + 1]):
         X = quad_mats[e, 0]
         _matvec6(X, Vr, nu)
-        _matvec6(quad_mats[e, 1], np.abs(nu) * nu, g)
-        _matvec6(quad_mats[e, 2], nu[0] * nu, a)
         for r in range(6):
-            g[r] += a[r]
+            g[r] = 0.0
+        for r in range(6):
+            for c in range(6):
+                g[r] += (quad_mats[e, 1, r, c] * abs(nu[c]) + quad_mats[e, 2, r, c] * nu[0]) * nu[c]
         for r in range(6):
             acc = 0.0
             for c in range(6):
@@ -267,6 +265,9 @@ def predict(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr,
     S = np.empty(6)
     m = np.empty(6)
     t = np.empty(3)
+    work = np.empty(48)
+    X6 = np.empty((6, 6))
+    T6 = np.empty((6, 6))
     # pass 1: kinematics and the bias forces of the isolated bodies
     for i in range(1, n + 1):
         par, kind, iq, iv = topo[i, 0], topo[i, 1], topo[i, 2], topo[i, 3]
@@ -294,7 +295,7 @@ def predict(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr,
             _cross(V[i, 3:6], m[3:6], t)
             C[i, 3:6] = t
         IA[i] = inertia[i] + added_mass[i]
-        _slot_bias(i, V[i], oR[i], inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, P0[i])
+        _slot_bias(i, V[i], oR[i], inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, P0[i], work)
         P[i] = P0[i]
     # pass 2: articulated inertias and bias forces, leaves to root
     Ia = np.empty((6, 6))
@@ -318,7 +319,7 @@ def predict(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr,
         _matvec6(Ia, C[i], pa)
         for r in range(6):
             pa[r] += P[i, r] + U[i, r] * u[i] / Di
-        _inertia_to_parent_add(Rl[i], pl[i], Ia, IA[par])
+        _inertia_to_parent_add(Rl[i], pl[i], Ia, IA[par], X6, T6)
         _force_to_parent_add(Rl[i], pl[i], pa, P[par])
     # the vehicle: solved (forward dynamics) or given (hybrid)
     if mode == 0:
@@ -346,15 +347,22 @@ def predict(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr,
     # Newton-Euler backward pass: the force each joint transmits, then each arm's at its mount
     F = np.zeros((n + 1, 6))
     for i in range(1, n + 1):
-        _matvec6(inertia[i] + added_mass[i], A[i], F[i])
-        F[i] += P0[i]
+        for r in range(6):
+            acc = P0[i, r]
+            for c in range(6):
+                acc += (inertia[i, r, c] + added_mass[i, r, c]) * A[i, c]
+            F[i, r] = acc
     for i in range(n, 1, -1):
         _force_to_parent_add(Rl[i], pl[i], F[i], F[topo[i, 0]])
     on_arm = np.empty(6)
     for k in range(n_arms):
         s = n + 1 + k
-        _matvec6(inertia[s] + added_mass[s], A[1], on_arm)
-        _slot_bias(s, V[1], oR[1], inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, m)
+        for r in range(6):
+            acc = 0.0
+            for c in range(6):
+                acc += (inertia[s, r, c] + added_mass[s, r, c]) * A[1, c]
+            on_arm[r] = acc
+        _slot_bias(s, V[1], oR[1], inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, m, work)
         for r in range(6):
             on_arm[r] += m[r]
         for j in range(arm_roots.shape[1]):

@@ -189,6 +189,7 @@ class System:
             for arm in system_model.arms
         ]
         self._zero_v = np.zeros(model.nv)
+        self._predictor = None
         self._fext = pin.StdVec_Force()
         for _ in range(model.njoints):
             self._fext.append(pin.Force.Zero())
@@ -409,6 +410,20 @@ class System:
             out[i, :3] = f
             out[i, 3:] = m - cross(p, f)
         return out
+
+    def predictor(self):
+        """This System's compiled ABA coupling predictor (:class:`urvm.dynamics.articulated.CouplingPredictor`).
+
+        Same accelerations and junction wrenches as :meth:`forward_dynamics` and
+        :meth:`junction_wrenches`, in one compiled call of a few microseconds: what a
+        controller runs inside its loop. Built on first use and kept (it holds no state, so
+        it may be shared between threads).
+        """
+        if self._predictor is None:
+            from urvm.dynamics.articulated import CouplingPredictor
+
+            self._predictor = CouplingPredictor(self)
+        return self._predictor
 
     # ----------------------------------------------------------------- energy, momentum
     def kinetic_energy(self, q, v) -> float:
