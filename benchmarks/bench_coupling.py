@@ -289,7 +289,12 @@ def prediction_speed(quick: bool = False, name: str = "paper") -> dict:
     qdd = system.forward_dynamics(q, v, tau)
     model, data = system.model, system.model.createData()
     dry = _dry_land_predictor(system)
+    predictor = system.predictor()
+    predictor.predict(q, v, tau)  # compiled (or loaded from numba's cache) before timing
     per_call = {
+        "urvm CouplingPredictor.predict (compiled ABA, added mass as inertia)": best_us(lambda: predictor.predict(q, v, tau), 10 * n_single),
+        "urvm CouplingPredictor.predict_hybrid (vehicle acceleration given)": best_us(
+            lambda: predictor.predict_hybrid(q, v, tau[:6], tau[6:]), 10 * n_single),
         "pin.aba (rigid, C++)": best_us(lambda: pin.aba(model, data, q, v, tau), 10 * n_single),
         "pin.rnea (rigid, C++)": best_us(lambda: pin.rnea(model, data, q, v, qdd), 10 * n_single),
         "dry-land prediction: pin.aba + pin.rnea + root forces": best_us(lambda: dry(q, v, tau), 5 * n_single),
@@ -298,7 +303,7 @@ def prediction_speed(quick: bool = False, name: str = "paper") -> dict:
             lambda: [(data.v[j].vector, data.a[j].vector, data.oMi[j].rotation) for j in system._t.joints], 5 * n_single),
         "urvm forward_dynamics": best_us(lambda: system.forward_dynamics(q, v, tau), n_single),
         "urvm junction_wrenches(q, v, qdd)": best_us(lambda: system.junction_wrenches(q, v, qdd), n_single),
-        "urvm prediction: forward_dynamics + junction_wrenches": best_us(
+        "urvm Pinocchio path: forward_dynamics + junction_wrenches": best_us(
             lambda: system.junction_wrenches(q, v, system.forward_dynamics(q, v, tau)), n_single),
         "numpy NE junction_wrenches(q, v, qdd), one state": best_us(lambda: ne.junction_wrenches(q, v, qdd), n_single // 4),
         "numpy NE prediction (ABA + NE), one state": best_us(lambda: ne.predict(q, v, tau), n_single // 4),
@@ -313,7 +318,10 @@ def prediction_speed(quick: bool = False, name: str = "paper") -> dict:
         aba_now = best_us(lambda: pin.aba(model, data, q, v, tau), 5 * n_single)
         t_pred = best_us(lambda: ne.predict(Q, V, T), reps, repeat=5) / n
         t_jw = best_us(lambda: ne.junction_wrenches(Q, V, QDD), reps, repeat=5) / n
-        batch.append({"batch": n, "numpy_predict_us_per_state": t_pred, "numpy_predict_per_s": 1e6 / t_pred,
+        t_c = best_us(lambda: predictor.predict_batch(Q, V, T), reps, repeat=5) / n
+        batch.append({"batch": n, "compiled_predict_us_per_state": t_c, "compiled_predict_per_s": 1e6 / t_c,
+                      "compiled_ratio_to_aba": t_c / aba_now,
+                      "numpy_predict_us_per_state": t_pred, "numpy_predict_per_s": 1e6 / t_pred,
                       "numpy_junction_us_per_state": t_jw, "numpy_junction_per_s": 1e6 / t_jw,
                       "aba_us_measured_alongside": aba_now, "predict_ratio_to_aba": t_pred / aba_now, "junction_ratio_to_aba": t_jw / aba_now})
     # urvm over a batch: a Python loop (the System has one workspace; there is no batched call).
@@ -336,12 +344,18 @@ def prediction_speed(quick: bool = False, name: str = "paper") -> dict:
     Q, V, T = random_states(system, 200, seed=3)
     w_ref = np.array([system.junction_wrenches(Q[k], V[k], system.forward_dynamics(Q[k], V[k], T[k])) for k in range(200)])
     w_ne, _ = ne.predict(Q, V, T)
+    _, w_c = predictor.predict_batch(Q, V, T)
+    single = per_call["urvm CouplingPredictor.predict (compiled ABA, added mass as inertia)"]
+    best_batch = max(batch, key=lambda b: b["compiled_predict_per_s"])
     return {
         "system": name, "nv": system.nv, "per_call_us": per_call, "per_call_ratio_to_aba": {k: t / aba for k, t in per_call.items()},
         "batch": batch,
         "urvm_loop_us_per_state": t_loop, "urvm_loop_per_s": 1e6 / t_loop, "urvm_loop_ratio_to_aba": t_loop / aba_now,
         "pin_abaInParallel_us_per_state": t_par, "pin_abaInParallel_per_s": 1e6 / t_par, "pin_threads": threads,
         "numpy_vs_urvm_max_abs_diff": float(np.abs(w_ne - w_ref).max()),
+        "compiled_vs_pinocchio_max_abs_diff": float(np.abs(w_c - w_ref).max()),
+        "single_prediction_us": single, "batch_predictions_per_s": best_batch["compiled_predict_per_s"],
+        "targets_met": {"us_per_prediction": single <= 15.0, "batch_per_s": best_batch["compiled_predict_per_s"] >= 100000.0},
         "blas_threads": os.environ.get("OPENBLAS_NUM_THREADS"), "clock": "process CPU time, best of repeats (abaInParallel: wall)",
         "targets": {"us_per_prediction": 15.0, "batch_per_s": 100000.0},
     }
@@ -486,15 +500,21 @@ def print_speed(s) -> None:
         print(f"   {k:58s} {t:9.2f} {s['per_call_ratio_to_aba'][k]:10.1f}")
     print(f"   {'batch':58s} {'us/state':>9s} {'per second':>12s}")
     for b in s["batch"]:
+        print(f"   {'urvm CouplingPredictor.predict_batch, N = ' + str(b['batch']):58s} {b['compiled_predict_us_per_state']:9.2f} {b['compiled_predict_per_s']:12,.0f}"
+              f"   {b['compiled_ratio_to_aba']:5.1f} x pin.aba")
         print(f"   {'numpy NE prediction, vectorized, N = ' + str(b['batch']):58s} {b['numpy_predict_us_per_state']:9.2f} {b['numpy_predict_per_s']:12,.0f}"
               f"   {b['predict_ratio_to_aba']:5.1f} x pin.aba")
         print(f"   {'numpy NE junction from qdd, vectorized, N = ' + str(b['batch']):58s} {b['numpy_junction_us_per_state']:9.2f} {b['numpy_junction_per_s']:12,.0f}"
               f"   {b['junction_ratio_to_aba']:5.1f} x pin.aba")
-    print(f"   {'urvm prediction, Python loop':58s} {s['urvm_loop_us_per_state']:9.2f} {s['urvm_loop_per_s']:12,.0f}"
+    print(f"   {'urvm Pinocchio path, Python loop':58s} {s['urvm_loop_us_per_state']:9.2f} {s['urvm_loop_per_s']:12,.0f}"
           f"   {s['urvm_loop_ratio_to_aba']:5.1f} x pin.aba")
     print(f"   {'pin.abaInParallel, rigid only, ' + str(s['pin_threads']) + ' threads (reference)':58s} "
           f"{s['pin_abaInParallel_us_per_state']:9.2f} {s['pin_abaInParallel_per_s']:12,.0f}")
-    print(f"   NumPy NE vs urvm on 200 random states: max |difference| {s['numpy_vs_urvm_max_abs_diff']:.1e}")
+    print(f"   on 200 random states, max |difference| to the Pinocchio path: NumPy NE {s['numpy_vs_urvm_max_abs_diff']:.1e},"
+          f" compiled predictor {s['compiled_vs_pinocchio_max_abs_diff']:.1e}")
+    met = s["targets_met"]
+    print(f"   targets: {s['single_prediction_us']:.1f} us per prediction (<= 15: {'met' if met['us_per_prediction'] else 'NOT met'}),"
+          f" {s['batch_predictions_per_s']:,.0f} per second in batch (>= 100 000: {'met' if met['batch_per_s'] else 'NOT met'})")
 
 
 def print_simulation(s) -> None:

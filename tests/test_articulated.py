@@ -1,8 +1,9 @@
 """The compiled ABA coupling predictor against the Pinocchio plant.
 
-Reference: the plant (:mod:`urvm.dynamics.plant`) computes the same physics by another
-algorithm: Pinocchio's CRBA mass matrix plus ``sum J^T M_A J``, a Cholesky solve, and
-Pinocchio's RNEA with the hydrodynamic forces as external forces. The predictor runs
+Reference: the plant's reference engine (``System.with_engine("reference")``) computes the same
+physics by another algorithm: Pinocchio's CRBA mass matrix plus ``sum J^T M_A J`` from its
+LOCAL Jacobians, a Cholesky solve, and Pinocchio's RNEA with the hydrodynamic forces (a NumPy
+block product) as external forces. The predictor runs
 Featherstone's articulated-body recursions with general 6 x 6 body inertias. The two share
 only the input constants, so agreement to round-off checks both. Tolerance 1e-9 relative to the
 largest component: the two algorithms sum the same terms in different orders on states with
@@ -61,10 +62,10 @@ def _rel(a, b):
 @pytest.mark.parametrize("name", list(SYSTEMS))
 def test_prediction_equals_the_pinocchio_plant(name):
     system = SYSTEMS[name]()
-    predictor = system.predictor()
+    predictor, reference = system.predictor(), system.with_engine("reference")
     for q, v, tau in _states(system, 5, seed=11):
-        qdd_ref = system.forward_dynamics(q, v, tau)
-        W_ref = system.junction_wrenches(q, v, qdd_ref)
+        qdd_ref = reference.forward_dynamics(q, v, tau)
+        W_ref = reference.junction_wrenches(q, v, qdd_ref)
         qdd, W = predictor.predict(q, v, tau)
         assert _rel(qdd, qdd_ref) < TOL
         assert W.shape == W_ref.shape
@@ -74,13 +75,14 @@ def test_prediction_equals_the_pinocchio_plant(name):
 def test_hybrid_mode_solves_the_arm_rows_with_the_vehicle_acceleration_given():
     """``M_aa qdd_a = tau_a - b_a - M_av nu_dot`` (the arm rows of the plant), then RNEA."""
     system = _box_arm(current_N=(0.2, 0.1, 0.0))
+    reference = system.with_engine("reference")
     for q, v, tau in _states(system, 4, seed=3):
         nu_dot = np.random.default_rng(5).normal(size=6)
-        M, b = system.mass_matrix(q), system.bias(q, v)
+        M, b = reference.mass_matrix(q), reference.bias(q, v)
         qdd_ref = np.concatenate([nu_dot, np.linalg.solve(M[6:, 6:], tau[6:] - b[6:] - M[6:, :6] @ nu_dot)])
         qdd, W = system.predictor().predict_hybrid(q, v, nu_dot, tau[6:])
         assert _rel(qdd, qdd_ref) < TOL
-        assert _rel(W, system.junction_wrenches(q, v, qdd_ref)) < TOL
+        assert _rel(W, reference.junction_wrenches(q, v, qdd_ref)) < TOL
 
 
 def test_batch_equals_one_state_at_a_time():
@@ -127,3 +129,28 @@ def test_a_body_without_inertia_along_its_axis_is_an_error_not_a_nan():
     predictor._args[4][n] = 0.0  # ... and no added mass
     with pytest.raises(SimulationError, match="not positive definite"):
         predictor.predict(system.neutral(), np.zeros(system.nv), np.zeros(system.nv))
+
+
+@pytest.mark.parametrize("name", ["box+arm2", "box+arm2, current", "box+arm2, dry", "two arms", "kinova (unbounded joints)"])
+def test_the_plants_two_engines_agree(name):
+    """The default engine (Pinocchio's rigid-body terms + the compiled fluid share) against the
+    reference engine (Pinocchio's Jacobians + NumPy hydro): M, b, qdd, body forces, junction."""
+    system = SYSTEMS[name]()
+    reference = system.with_engine("reference")
+    assert system.engine == "compiled" and system.copy().engine == "compiled" and reference.scaled(added_mass=2).engine == "reference"
+    for q, v, tau in _states(system, 3, seed=21):
+        assert _rel(system.mass_matrix(q), reference.mass_matrix(q)) < TOL
+        assert _rel(system.bias(q, v), reference.bias(q, v)) < TOL
+        qdd = reference.forward_dynamics(q, v, tau)
+        assert _rel(system.forward_dynamics(q, v, tau), qdd) < TOL
+        assert _rel(system.inverse_dynamics(q, v, qdd), tau) < TOL
+        F, F_ref = system.body_forces(q, v, qdd), reference.body_forces(q, v, qdd)
+        assert F.keys() == F_ref.keys()
+        scale = max(np.abs(f).max() for f in F_ref.values())
+        assert max(np.abs(F[j] - F_ref[j]).max() for j in F) < TOL * max(scale, 1.0)
+        assert _rel(system.junction_wrenches(q, v, qdd), reference.junction_wrenches(q, v, qdd)) < TOL
+
+
+def test_an_unknown_engine_is_refused():
+    with pytest.raises(ValueError, match="engine must be one of"):
+        urvm.load_system("paper").with_engine("fast")

@@ -245,6 +245,43 @@ def _solve_spd6(A, b, x):
 
 
 @njit(cache=True)
+def _pass1(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, q, v, Rl, pl, oR, V, C, P0, work):
+    """Joint placements ``Rl, pl``, world rotations ``oR``, twists ``V``, velocity-product
+    accelerations ``C`` and the bias forces ``P0`` of the isolated bodies (``_slot_bias``)."""
+    n = topo.shape[0] - 1
+    S = np.empty(6)
+    m = np.empty(6)
+    t = np.empty(3)
+    for i in range(1, n + 1):
+        par, kind, iq, iv = topo[i, 0], topo[i, 1], topo[i, 2], topo[i, 3]
+        _placement(kind, axes[i], place[i], q, iq, Rl[i], pl[i])
+        if par == 0:
+            oR[i] = Rl[i]
+        else:
+            for r in range(3):
+                for c in range(3):
+                    oR[i, r, c] = oR[par, r, 0] * Rl[i, 0, c] + oR[par, r, 1] * Rl[i, 1, c] + oR[par, r, 2] * Rl[i, 2, c]
+        if kind == FREE_FLYER:
+            V[i] = v[iv : iv + 6]
+            C[i] = 0.0
+        else:
+            _motion_to_child(Rl[i], pl[i], V[par], V[i])
+            _subspace(kind, axes[i], S)
+            qd = v[iv]
+            for r in range(6):
+                V[i, r] += S[r] * qd
+                m[r] = S[r] * qd
+            # c = v x (S qd) = [w x m_l + v_l x m_a; w x m_a]
+            _cross(V[i, 3:6], m[0:3], t)
+            C[i, 0:3] = t
+            _cross(V[i, 0:3], m[3:6], t)
+            C[i, 0:3] += t
+            _cross(V[i, 3:6], m[3:6], t)
+            C[i, 3:6] = t
+        _slot_bias(i, V[i], oR[i], inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, P0[i], work)
+
+
+@njit(cache=True)
 def predict(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, arm_roots, arm_mount,
             n_arms, fluid, q, v, tau, a_root, mode, qdd, W):
     """Accelerations ``qdd`` and junction wrenches ``W`` of one state (in place); returns False
@@ -269,33 +306,9 @@ def predict(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr,
     X6 = np.empty((6, 6))
     T6 = np.empty((6, 6))
     # pass 1: kinematics and the bias forces of the isolated bodies
+    _pass1(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, q, v, Rl, pl, oR, V, C, P0, work)
     for i in range(1, n + 1):
-        par, kind, iq, iv = topo[i, 0], topo[i, 1], topo[i, 2], topo[i, 3]
-        _placement(kind, axes[i], place[i], q, iq, Rl[i], pl[i])
-        if par == 0:
-            oR[i] = Rl[i]
-        else:
-            for r in range(3):
-                for c in range(3):
-                    oR[i, r, c] = oR[par, r, 0] * Rl[i, 0, c] + oR[par, r, 1] * Rl[i, 1, c] + oR[par, r, 2] * Rl[i, 2, c]
-        if kind == FREE_FLYER:
-            V[i] = v[iv : iv + 6]
-        else:
-            _motion_to_child(Rl[i], pl[i], V[par], V[i])
-            _subspace(kind, axes[i], S)
-            qd = v[iv]
-            for r in range(6):
-                V[i, r] += S[r] * qd
-                m[r] = S[r] * qd
-            # c = v x (S qd) = [w x m_l + v_l x m_a; w x m_a]
-            _cross(V[i, 3:6], m[0:3], t)
-            C[i, 0:3] = t
-            _cross(V[i, 0:3], m[3:6], t)
-            C[i, 0:3] += t
-            _cross(V[i, 3:6], m[3:6], t)
-            C[i, 3:6] = t
         IA[i] = inertia[i] + added_mass[i]
-        _slot_bias(i, V[i], oR[i], inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, P0[i], work)
         P[i] = P0[i]
     # pass 2: articulated inertias and bias forces, leaves to root
     Ia = np.empty((6, 6))
@@ -389,3 +402,121 @@ def predict_batch(topo, axes, place, inertia, added_mass, damping, buoyancy, qua
         if not ok:
             return k
     return -1
+
+
+# ------------------------------------------------------------------------------ the plant's fluid share
+@njit(cache=True)
+def mass_and_bias(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, q, v, M, b):
+    """``M += sum J_i^T (I_i + M_A,i) J_i`` (composite-rigid-body recursion) and ``b +=`` the
+    generalized bias force (Newton-Euler at ``qdd = 0``) of the bodies with inertias
+    ``I_i + M_A,i`` and the slot bias forces. With every ``I_i = 0`` that is the fluid's share
+    of the plant's ``M_total`` and ``b``: its rigid-body share is Pinocchio's."""
+    n = topo.shape[0] - 1
+    Rl = np.empty((n + 1, 3, 3))
+    pl = np.empty((n + 1, 3))
+    oR = np.empty((n + 1, 3, 3))
+    V = np.zeros((n + 1, 6))
+    C = np.zeros((n + 1, 6))
+    F = np.zeros((n + 1, 6))
+    work = np.empty(48)
+    _pass1(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, q, v, Rl, pl, oR, V, C, F, work)
+    A = np.zeros((n + 1, 6))
+    Ic = np.empty((n + 1, 6, 6))
+    for i in range(1, n + 1):
+        if i > 1:
+            _motion_to_child(Rl[i], pl[i], A[topo[i, 0]], A[i])
+            for r in range(6):
+                A[i, r] += C[i, r]
+        for r in range(6):
+            acc = 0.0
+            for c in range(6):
+                Ic[i, r, c] = inertia[i, r, c] + added_mass[i, r, c]
+                acc += Ic[i, r, c] * A[i, c]
+            F[i, r] += acc
+    X6 = np.empty((6, 6))
+    T6 = np.empty((6, 6))
+    for i in range(n, 1, -1):
+        par = topo[i, 0]
+        _force_to_parent_add(Rl[i], pl[i], F[i], F[par])
+        _inertia_to_parent_add(Rl[i], pl[i], Ic[i], Ic[par], X6, T6)
+    iv1 = topo[1, 3]
+    for r in range(6):
+        b[iv1 + r] += F[1, r]
+        for c in range(6):
+            M[iv1 + r, iv1 + c] += Ic[1, r, c]
+    S = np.empty(6)
+    Sj = np.empty(6)
+    f = np.empty(6)
+    g = np.empty(6)
+    for i in range(2, n + 1):
+        kind, iv = topo[i, 1], topo[i, 3]
+        _subspace(kind, axes[i], S)
+        acc = 0.0
+        for r in range(6):
+            acc += S[r] * F[i, r]
+        b[iv] += acc
+        _matvec6(Ic[i], S, f)
+        acc = 0.0
+        for r in range(6):
+            acc += S[r] * f[r]
+        M[iv, iv] += acc
+        j = i
+        while topo[j, 0] != 1:
+            g[:] = 0.0
+            _force_to_parent_add(Rl[j], pl[j], f, g)
+            f[:] = g
+            j = topo[j, 0]
+            _subspace(topo[j, 1], axes[j], Sj)
+            acc = 0.0
+            for r in range(6):
+                acc += Sj[r] * f[r]
+            jv = topo[j, 3]
+            M[jv, iv] += acc
+            M[iv, jv] += acc
+        g[:] = 0.0
+        _force_to_parent_add(Rl[j], pl[j], f, g)
+        for r in range(6):
+            M[iv1 + r, iv] += g[r]
+            M[iv, iv1 + r] += g[r]
+
+
+@njit(cache=True)
+def body_forces(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, arm_roots, arm_mount,
+                n_arms, fluid, q, v, qdd, F, F_fixed):
+    """Minus the Newton-Euler force of each slot at the accelerations ``qdd``:
+    ``F[i] = -((I_i + M_A,i) a_i + P_i)`` for joint i and ``F_fixed[k]`` for arm k's welded links.
+    With every ``I_i = 0`` that is the hydrodynamic force on each body, added mass included."""
+    n = topo.shape[0] - 1
+    Rl = np.empty((n + 1, 3, 3))
+    pl = np.empty((n + 1, 3))
+    oR = np.empty((n + 1, 3, 3))
+    V = np.zeros((n + 1, 6))
+    C = np.zeros((n + 1, 6))
+    P = np.zeros((n + 1, 6))
+    work = np.empty(48)
+    _pass1(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, q, v, Rl, pl, oR, V, C, P, work)
+    A = np.zeros((n + 1, 6))
+    S = np.empty(6)
+    iv1 = topo[1, 3]
+    A[1] = qdd[iv1 : iv1 + 6]
+    for i in range(2, n + 1):
+        _motion_to_child(Rl[i], pl[i], A[topo[i, 0]], A[i])
+        _subspace(topo[i, 1], axes[i], S)
+        for r in range(6):
+            A[i, r] += C[i, r] + S[r] * qdd[topo[i, 3]]
+    F[0] = 0.0
+    for i in range(1, n + 1):
+        for r in range(6):
+            acc = P[i, r]
+            for c in range(6):
+                acc += (inertia[i, r, c] + added_mass[i, r, c]) * A[i, c]
+            F[i, r] = -acc
+    m = np.empty(6)
+    for k in range(n_arms):
+        s = n + 1 + k
+        _slot_bias(s, V[1], oR[1], inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, m, work)
+        for r in range(6):
+            acc = m[r]
+            for c in range(6):
+                acc += (inertia[s, r, c] + added_mass[s, r, c]) * A[1, c]
+            F_fixed[k, r] = -acc

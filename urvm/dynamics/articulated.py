@@ -154,6 +154,10 @@ class CouplingPredictor:
             quad_ptr, np.ascontiguousarray(quad_mats),
             arm_roots, arm_mount, n_arms, fluid,
         )
+        # The fluid's share alone (every rigid inertia zero): the plant adds it to Pinocchio's rigid-body terms.
+        fluid_only = np.zeros_like(inertia)
+        self._fluid_args = self._args[:3] + (fluid_only,) + self._args[4:9] + (fluid,)
+        self._fluid_forces_args = self._args[:3] + (fluid_only,) + self._args[4:]
         self._kernels = _compile()
 
     # ----------------------------------------------------------------- one state
@@ -217,6 +221,23 @@ class CouplingPredictor:
         if bad >= 0:
             self._not_physical(Q[bad], V[bad], f"row {bad}: ")
         return QDD, W
+
+    # ----------------------------------------------------------------- the plant's fluid share
+    def fluid_terms(self, q, v, M, b) -> None:
+        """Add the fluid's share of the plant's equations of motion to ``M`` and ``b`` (in place):
+        ``M += sum J_i^T M_A,i J_i`` and ``b += -sum J_i^T F_i(v, a_bias,i)``, every hydrodynamic
+        force with the bias acceleration (what :class:`System` adds to Pinocchio's ``crba`` and
+        ``nle``). ``M`` must be a C-contiguous (nv, nv) float array."""
+        self._kernels.mass_and_bias(*self._fluid_args, q, v, M, b)
+
+    def hydro_forces(self, q, v, qdd) -> tuple[np.ndarray, np.ndarray]:
+        """Hydrodynamic force on the bodies of each joint (LOCAL, about the joint origin), the
+        added mass of the full acceleration included: ``(njoints, 6)`` (row 0, the universe,
+        zero), and ``(n_arms, 6)`` on each arm's links welded to the vehicle (vehicle frame)."""
+        F = np.empty((len(self._args[0]), 6))
+        F_fixed = np.empty((self.n_arms, 6))
+        self._kernels.body_forces(*self._fluid_forces_args, q, v, qdd, F, F_fixed)
+        return F, F_fixed
 
     def _not_physical(self, q, v, where=""):
         raise SimulationError(

@@ -24,7 +24,7 @@ import pinocchio as pin
 
 from scipy.linalg.lapack import dposv
 
-from urvm.errors import SimulationError
+from urvm.errors import ModelError, SimulationError
 from urvm.hydro.formulas import cross, skew
 from urvm.model.build import GRAVITY, VEHICLE_JOINT, ArmInfo, SystemModel
 
@@ -170,7 +170,13 @@ class System:
         Physical effects to include (all by default).
     """
 
-    def __init__(self, system_model: SystemModel, options: HydroOptions | None = None, spec: dict | None = None):
+    ENGINES = ("compiled", "reference")
+
+    def __init__(self, system_model: SystemModel, options: HydroOptions | None = None, spec: dict | None = None,
+                 engine: str = "compiled"):
+        if engine not in self.ENGINES:
+            raise ValueError(f"engine must be one of {self.ENGINES}, got {engine!r}")
+        self.engine = engine
         self.system_model = system_model
         self.options = options or HydroOptions()
         self.spec = spec or {"name": system_model.name}
@@ -190,6 +196,7 @@ class System:
         ]
         self._zero_v = np.zeros(model.nv)
         self._predictor = None
+        self._fluid = None
         self._fext = pin.StdVec_Force()
         for _ in range(model.njoints):
             self._fext.append(pin.Force.Zero())
@@ -252,7 +259,7 @@ class System:
                 changes.setdefault(key, flag)
         if "current_N" in changes:
             changes["current_N"] = tuple(float(c) for c in changes["current_N"])
-        return System(self.system_model, replace(self.options, **changes), self.spec)
+        return System(self.system_model, replace(self.options, **changes), self.spec, self.engine)
 
     def scaled(self, *, added_mass: float = 1.0, damping: float = 1.0) -> "System":
         """A model whose added-mass and damping matrices are scaled (a controller's imperfect model)."""
@@ -262,9 +269,44 @@ class System:
 
     def copy(self) -> "System":
         """The same System with its own Pinocchio workspace."""
-        return System(self.system_model, self.options, self.spec)
+        return System(self.system_model, self.options, self.spec, self.engine)
+
+    def with_engine(self, engine: str) -> "System":
+        """The same System computing its fluid share with ``engine``:
+
+        * ``"compiled"`` (the default): Pinocchio's rigid-body ``crba`` and ``nle``, plus the
+          fluid's mass matrix and bias from the compiled recursions of
+          :mod:`urvm.dynamics.articulated` (one call);
+        * ``"reference"``: Pinocchio's ``computeAllTerms``, its LOCAL Jacobians of every body and
+          the hydro forces as one NumPy block product, ``M + sum J^T M_A J`` and ``nle - J^T F``.
+
+        Both compute the same equations (``tests/test_plant.py`` holds them equal to 1e-12);
+        the reference is the slower, more transparent one.
+        """
+        return System(self.system_model, self.options, self.spec, engine)
 
     # ----------------------------------------------------------------- hot path
+    def _compiled(self):
+        """The compiled fluid model, or None on the reference engine (or a joint it lacks)."""
+        if self._fluid is None:
+            self._fluid = False
+            if self.engine == "compiled":
+                try:
+                    self._fluid = self.predictor()
+                except ModelError:  # a joint type the compiled recursions do not have
+                    self._fluid = False
+        return self._fluid or None
+
+    def _assemble(self, q, v):
+        """``(M_total, b)`` at ``(q, v)``; ``M_total``'s upper triangle is the one to read."""
+        fluid = self._compiled()
+        if fluid is None:
+            return self._assemble_reference(q, v)
+        M = pin.crba(self.model, self.data, q).copy()
+        b = pin.nonLinearEffects(self.model, self.data, q, v).copy()
+        fluid.fluid_terms(q, v, M, b)
+        return M, b
+
     def _kinematics(self, q, v):
         """One Pinocchio pass: mass matrix (upper triangle filled), bias ``nle``, Jacobians,
         body velocities and bias accelerations ``Jdot v`` (LOCAL)."""
@@ -295,6 +337,9 @@ class System:
 
     def mass_matrix(self, q) -> np.ndarray:
         """``M_total(q)``: rigid-body plus added mass, nv x nv, symmetric."""
+        if self._compiled() is not None:
+            M, _ = self._assemble(q, self._zero_v)
+            return np.triu(M) + np.triu(M, 1).T
         M, _ = self._kinematics(q, self._zero_v)
         M = np.triu(M) + np.triu(M, 1).T
         if not self.options.added_mass:
@@ -307,7 +352,7 @@ class System:
         Jb = J.reshape(len(self._t.joints), 6, -1)
         return J.T @ (self._t.MA @ Jb).reshape(J.shape)
 
-    def _assemble(self, q, v):
+    def _assemble_reference(self, q, v):
         M, nle = self._kinematics(q, v)
         J, F = self._hydro(v)
         if self.options.added_mass:
@@ -369,10 +414,19 @@ class System:
     # ----------------------------------------------------------------- coupling
     def body_forces(self, q, v, qdd) -> dict[int, np.ndarray]:
         """Hydrodynamic force on every hydro body (LOCAL), the added mass of the full acceleration included."""
+        return self._body_forces(q, v, qdd)[0]
+
+    def _body_forces(self, q, v, qdd):
+        """``({joint: force}, [force on each arm's welded links])``, LOCAL frames."""
+        fluid = self._compiled()
+        if fluid is not None:
+            F, F_fixed = fluid.hydro_forces(q, v, qdd)
+            return {j: F[j] for j in self._t.joints}, list(F_fixed)
         pin.forwardKinematics(self.model, self.data, q, v, qdd)
         t = self._t
         F = t.forces(*self._gather(t.joints))
-        return {j: F[k] for k, j in enumerate(t.joints)}
+        fixed = [table.forces(*self._gather(table.joints))[0] if table.joints else np.zeros(6) for table in self._arm_fixed]
+        return {j: F[k] for k, j in enumerate(t.joints)}, fixed
 
     def junction_wrenches(self, q, v, qdd) -> np.ndarray:
         """The wrench each arm exerts on the vehicle at its mount, from Pinocchio's RNEA.
@@ -384,7 +438,7 @@ class System:
             (the origin of the arm's root link).
         """
         model, data = self.model, self.data
-        forces = self.body_forces(q, v, qdd)
+        forces, fixed_forces = self._body_forces(q, v, qdd)
         fext = self._fext
         for j, f in forces.items():
             fext[j] = pin.Force(f)
@@ -393,18 +447,15 @@ class System:
         if not self.arms:
             return out
         v_B = data.v[VEHICLE_JOINT]
-        a_B = data.a[VEHICLE_JOINT]
-        g_B = data.oMi[VEHICLE_JOINT].actInv(model.gravity)
+        a_gf_B = data.a_gf[VEHICLE_JOINT]  # RNEA's acceleration minus gravity, a_B - g_B
         for i, arm in enumerate(self.arms):
             on_arm = np.zeros(6)  # wrench the vehicle applies to the arm, body frame, about B's origin
             for k in arm.root_joints:
                 on_arm += data.liMi[k].act(data.f[k]).vector
             I = arm.fixed_inertia
             if I.mass > 0:
-                on_arm += (I * (a_B - g_B) + v_B.cross(I * v_B)).vector
-            if self._arm_fixed[i].joints:
-                fixed = self._arm_fixed[i]
-                on_arm -= fixed.forces(*self._gather(fixed.joints))[0]
+                on_arm += (I * a_gf_B + v_B.cross(I * v_B)).vector
+            on_arm -= fixed_forces[i]
             f, m = -on_arm[:3], -on_arm[3:]
             p = model.frames[arm.mount_frame_id].placement.translation
             out[i, :3] = f
