@@ -30,6 +30,7 @@ import numpy as np
 
 from urvm.control.base import Measurement
 from urvm.errors import ControllerError
+from urvm.hydro.formulas import cross
 
 __all__ = ["CouplingFeedforward", "predicted_coupling"]
 
@@ -60,8 +61,9 @@ def _at_body_origin(W, mounts) -> np.ndarray:
     """Sum of junction wrenches ``W`` (n_arms, 6), each about its mount, moved to the body origin."""
     total = np.zeros(6)
     for p, w in zip(mounts, W):
-        total[:3] += w[:3]
-        total[3:] += w[3:] + np.cross(p, w[:3])
+        f = w[:3]
+        total[:3] += f
+        total[3:] += w[3:] + cross(p, f)
     return total
 
 

@@ -174,18 +174,16 @@ def _slot_bias(s, V, oR, inertia, added_mass, damping, buoyancy, quad_ptr, quad_
 @njit(cache=True)
 def _placement(kind, axis, pl, q, iq, R, p):
     """Joint i in its parent: placement times the joint's own motion at ``q``."""
-    pj = np.zeros(3)
+    p0 = p1 = p2 = 0.0
     if kind == FREE_FLYER:
         x, y, z, w = q[iq + 3], q[iq + 4], q[iq + 5], q[iq + 6]
-        Rj = np.empty((3, 3))
-        Rj[0, 0], Rj[0, 1], Rj[0, 2] = 1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)
-        Rj[1, 0], Rj[1, 1], Rj[1, 2] = 2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)
-        Rj[2, 0], Rj[2, 1], Rj[2, 2] = 2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)
-        pj[0], pj[1], pj[2] = q[iq], q[iq + 1], q[iq + 2]
+        j00, j01, j02 = 1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)
+        j10, j11, j12 = 2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)
+        j20, j21, j22 = 2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)
+        p0, p1, p2 = q[iq], q[iq + 1], q[iq + 2]
     elif kind == PRISMATIC:
-        Rj = np.eye(3)
-        for r in range(3):
-            pj[r] = axis[r] * q[iq]
+        j00, j01, j02, j10, j11, j12, j20, j21, j22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
+        p0, p1, p2 = axis[0] * q[iq], axis[1] * q[iq], axis[2] * q[iq]
     else:
         if kind == REVOLUTE:
             c, s = math.cos(q[iq]), math.sin(q[iq])
@@ -193,16 +191,16 @@ def _placement(kind, axis, pl, q, iq, R, p):
             th = math.atan2(q[iq + 1], q[iq])
             c, s = math.cos(th), math.sin(th)
         a0, a1, a2 = axis[0], axis[1], axis[2]
-        k = 1.0 - c
-        Rj = np.empty((3, 3))
-        Rj[0, 0], Rj[0, 1], Rj[0, 2] = c + k * a0 * a0, k * a0 * a1 - s * a2, k * a0 * a2 + s * a1
-        Rj[1, 0], Rj[1, 1], Rj[1, 2] = k * a0 * a1 + s * a2, c + k * a1 * a1, k * a1 * a2 - s * a0
-        Rj[2, 0], Rj[2, 1], Rj[2, 2] = k * a0 * a2 - s * a1, k * a1 * a2 + s * a0, c + k * a2 * a2
+        k = 1.0 - c  # Rodrigues: R = c I + s [a]x + (1 - c) a a^T
+        j00, j01, j02 = c + k * a0 * a0, k * a0 * a1 - s * a2, k * a0 * a2 + s * a1
+        j10, j11, j12 = k * a0 * a1 + s * a2, c + k * a1 * a1, k * a1 * a2 - s * a0
+        j20, j21, j22 = k * a0 * a2 - s * a1, k * a1 * a2 + s * a0, c + k * a2 * a2
     for r in range(3):
         r0, r1, r2 = pl[3 * r], pl[3 * r + 1], pl[3 * r + 2]  # row r of the placement's rotation
-        for c2 in range(3):
-            R[r, c2] = r0 * Rj[0, c2] + r1 * Rj[1, c2] + r2 * Rj[2, c2]
-        p[r] = pl[9 + r] + r0 * pj[0] + r1 * pj[1] + r2 * pj[2]
+        R[r, 0] = r0 * j00 + r1 * j10 + r2 * j20
+        R[r, 1] = r0 * j01 + r1 * j11 + r2 * j21
+        R[r, 2] = r0 * j02 + r1 * j12 + r2 * j22
+        p[r] = pl[9 + r] + r0 * p0 + r1 * p1 + r2 * p2
 
 
 @njit(cache=True)
@@ -215,9 +213,10 @@ def _subspace(kind, axis, S):
 
 
 @njit(cache=True)
-def _solve_spd6(A, b, x):
-    """``x = A^-1 b`` by Cholesky for a symmetric positive definite 6 x 6 ``A``; False if it is not."""
-    L = np.zeros((6, 6))
+def _solve_spd6(A, b, x, L, y):
+    """``x = A^-1 b`` by Cholesky for a symmetric positive definite 6 x 6 ``A``; False if it is not
+    (``L`` 6 x 6 and ``y`` 6: scratch)."""
+    L[:] = 0.0
     for j in range(6):
         d = A[j, j]
         for k in range(j):
@@ -230,7 +229,6 @@ def _solve_spd6(A, b, x):
             for k in range(j):
                 acc -= L[i, k] * L[j, k]
             L[i, j] = acc / L[j, j]
-    y = np.empty(6)
     for i in range(6):
         acc = b[i]
         for k in range(i):
@@ -245,13 +243,43 @@ def _solve_spd6(A, b, x):
 
 
 @njit(cache=True)
-def _pass1(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, q, v, Rl, pl, oR, V, C, P0, work):
+def _workspace(n):
+    """Every per-call array of the kernels, carved from one allocation."""
+    m = n + 1
+    buf = np.empty(101 * m + 48 + 36 * 3 + 6 * 8 + 3)
+    o = 0
+    Rl = buf[o : o + 9 * m].reshape((m, 3, 3))
+    o += 9 * m
+    oR = buf[o : o + 9 * m].reshape((m, 3, 3))
+    o += 9 * m
+    pl = buf[o : o + 3 * m].reshape((m, 3))
+    o += 3 * m
+    IA = buf[o : o + 36 * m].reshape((m, 6, 6))
+    o += 36 * m
+    six = buf[o : o + 42 * m].reshape((7, m, 6))  # V, C, P0, P, U, A, F
+    six[:] = 0.0
+    o += 42 * m
+    D = buf[o : o + m]
+    o += m
+    u = buf[o : o + m]
+    o += m
+    work = buf[o : o + 48]
+    o += 48
+    mats = buf[o : o + 108].reshape((3, 6, 6))
+    o += 108
+    vecs = buf[o : o + 48].reshape((8, 6))
+    o += 48
+    t = buf[o : o + 3]
+    return Rl, oR, pl, IA, six, D, u, work, mats, vecs, t
+
+
+@njit(cache=True)
+def _pass1(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, q, v, Rl, pl, oR, V, C, P0,
+           work, S, m, t):
     """Joint placements ``Rl, pl``, world rotations ``oR``, twists ``V``, velocity-product
-    accelerations ``C`` and the bias forces ``P0`` of the isolated bodies (``_slot_bias``)."""
+    accelerations ``C`` and the bias forces ``P0`` of the isolated bodies (``_slot_bias``);
+    ``work``, ``S``, ``m``, ``t``: scratch."""
     n = topo.shape[0] - 1
-    S = np.empty(6)
-    m = np.empty(6)
-    t = np.empty(3)
     for i in range(1, n + 1):
         par, kind, iq, iv = topo[i, 0], topo[i, 1], topo[i, 2], topo[i, 3]
         _placement(kind, axes[i], place[i], q, iq, Rl[i], pl[i])
@@ -287,32 +315,18 @@ def predict(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr,
     """Accelerations ``qdd`` and junction wrenches ``W`` of one state (in place); returns False
     when an articulated inertia is not positive definite (a non-physical model)."""
     n = topo.shape[0] - 1
-    Rl = np.empty((n + 1, 3, 3))
-    pl = np.empty((n + 1, 3))
-    oR = np.empty((n + 1, 3, 3))
-    V = np.zeros((n + 1, 6))
-    C = np.zeros((n + 1, 6))
-    P0 = np.zeros((n + 1, 6))
-    P = np.zeros((n + 1, 6))
-    IA = np.zeros((n + 1, 6, 6))
-    U = np.zeros((n + 1, 6))
-    D = np.ones(n + 1)
-    u = np.zeros(n + 1)
-    A = np.zeros((n + 1, 6))
-    S = np.empty(6)
-    m = np.empty(6)
-    t = np.empty(3)
-    work = np.empty(48)
-    X6 = np.empty((6, 6))
-    T6 = np.empty((6, 6))
+    Rl, oR, pl, IA, six, D, u, work, mats, vecs, t = _workspace(n)
+    V, C, P0, P, U, A, F = six[0], six[1], six[2], six[3], six[4], six[5], six[6]
+    X6, T6, Ia = mats[0], mats[1], mats[2]
+    S, m, pa, on_arm = vecs[0], vecs[1], vecs[2], vecs[3]
+    D[:] = 1.0
     # pass 1: kinematics and the bias forces of the isolated bodies
-    _pass1(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, q, v, Rl, pl, oR, V, C, P0, work)
+    _pass1(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, q, v, Rl, pl, oR, V, C, P0,
+           work, S, m, t)
     for i in range(1, n + 1):
         IA[i] = inertia[i] + added_mass[i]
         P[i] = P0[i]
     # pass 2: articulated inertias and bias forces, leaves to root
-    Ia = np.empty((6, 6))
-    pa = np.empty(6)
     for i in range(n, 1, -1):
         par, kind, iv = topo[i, 0], topo[i, 1], topo[i, 3]
         _subspace(kind, axes[i], S)
@@ -338,7 +352,7 @@ def predict(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr,
     if mode == 0:
         for r in range(6):
             m[r] = tau[topo[1, 3] + r] - P[1, r]
-        if not _solve_spd6(IA[1], m, A[1]):
+        if not _solve_spd6(IA[1], m, A[1], X6, pa):
             return False
     else:
         A[1] = a_root
@@ -358,7 +372,6 @@ def predict(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr,
         for r in range(6):
             A[i, r] += S[r] * qi
     # Newton-Euler backward pass: the force each joint transmits, then each arm's at its mount
-    F = np.zeros((n + 1, 6))
     for i in range(1, n + 1):
         for r in range(6):
             acc = P0[i, r]
@@ -367,7 +380,6 @@ def predict(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr,
             F[i, r] = acc
     for i in range(n, 1, -1):
         _force_to_parent_add(Rl[i], pl[i], F[i], F[topo[i, 0]])
-    on_arm = np.empty(6)
     for k in range(n_arms):
         s = n + 1 + k
         for r in range(6):
@@ -412,16 +424,12 @@ def mass_and_bias(topo, axes, place, inertia, added_mass, damping, buoyancy, qua
     ``I_i + M_A,i`` and the slot bias forces. With every ``I_i = 0`` that is the fluid's share
     of the plant's ``M_total`` and ``b``: its rigid-body share is Pinocchio's."""
     n = topo.shape[0] - 1
-    Rl = np.empty((n + 1, 3, 3))
-    pl = np.empty((n + 1, 3))
-    oR = np.empty((n + 1, 3, 3))
-    V = np.zeros((n + 1, 6))
-    C = np.zeros((n + 1, 6))
-    F = np.zeros((n + 1, 6))
-    work = np.empty(48)
-    _pass1(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, q, v, Rl, pl, oR, V, C, F, work)
-    A = np.zeros((n + 1, 6))
-    Ic = np.empty((n + 1, 6, 6))
+    Rl, oR, pl, Ic, six, _, _, work, mats, vecs, t = _workspace(n)
+    V, C, F, A = six[0], six[1], six[2], six[3]
+    X6, T6 = mats[0], mats[1]
+    S, Sj, f, g, m = vecs[0], vecs[1], vecs[2], vecs[3], vecs[4]
+    _pass1(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, q, v, Rl, pl, oR, V, C, F,
+           work, S, m, t)
     for i in range(1, n + 1):
         if i > 1:
             _motion_to_child(Rl[i], pl[i], A[topo[i, 0]], A[i])
@@ -433,8 +441,6 @@ def mass_and_bias(topo, axes, place, inertia, added_mass, damping, buoyancy, qua
                 Ic[i, r, c] = inertia[i, r, c] + added_mass[i, r, c]
                 acc += Ic[i, r, c] * A[i, c]
             F[i, r] += acc
-    X6 = np.empty((6, 6))
-    T6 = np.empty((6, 6))
     for i in range(n, 1, -1):
         par = topo[i, 0]
         _force_to_parent_add(Rl[i], pl[i], F[i], F[par])
@@ -444,10 +450,6 @@ def mass_and_bias(topo, axes, place, inertia, added_mass, damping, buoyancy, qua
         b[iv1 + r] += F[1, r]
         for c in range(6):
             M[iv1 + r, iv1 + c] += Ic[1, r, c]
-    S = np.empty(6)
-    Sj = np.empty(6)
-    f = np.empty(6)
-    g = np.empty(6)
     for i in range(2, n + 1):
         kind, iv = topo[i, 1], topo[i, 3]
         _subspace(kind, axes[i], S)
@@ -487,16 +489,11 @@ def body_forces(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_
     ``F[i] = -((I_i + M_A,i) a_i + P_i)`` for joint i and ``F_fixed[k]`` for arm k's welded links.
     With every ``I_i = 0`` that is the hydrodynamic force on each body, added mass included."""
     n = topo.shape[0] - 1
-    Rl = np.empty((n + 1, 3, 3))
-    pl = np.empty((n + 1, 3))
-    oR = np.empty((n + 1, 3, 3))
-    V = np.zeros((n + 1, 6))
-    C = np.zeros((n + 1, 6))
-    P = np.zeros((n + 1, 6))
-    work = np.empty(48)
-    _pass1(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, q, v, Rl, pl, oR, V, C, P, work)
-    A = np.zeros((n + 1, 6))
-    S = np.empty(6)
+    Rl, oR, pl, _, six, _, _, work, _, vecs, t = _workspace(n)
+    V, C, P, A = six[0], six[1], six[2], six[3]
+    S, m = vecs[0], vecs[1]
+    _pass1(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, q, v, Rl, pl, oR, V, C, P,
+           work, S, m, t)
     iv1 = topo[1, 3]
     A[1] = qdd[iv1 : iv1 + 6]
     for i in range(2, n + 1):
@@ -511,7 +508,6 @@ def body_forces(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_
             for c in range(6):
                 acc += (inertia[i, r, c] + added_mass[i, r, c]) * A[i, c]
             F[i, r] = -acc
-    m = np.empty(6)
     for k in range(n_arms):
         s = n + 1 + k
         _slot_bias(s, V[1], oR[1], inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, m, work)
@@ -520,3 +516,45 @@ def body_forces(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_
             for c in range(6):
                 acc += (inertia[s, r, c] + added_mass[s, r, c]) * A[1, c]
             F_fixed[k, r] = -acc
+
+
+@njit(cache=True)
+def forward_dynamics(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, q, v, tau,
+                     M_rigid, nle, qdd):
+    """``qdd = M_total^-1 (tau - b)`` with ``M_total = triu(M_rigid) + M_fluid`` and ``b = nle + b_fluid``
+    (Pinocchio's ``crba`` fills the upper triangle of ``M_rigid``); a Cholesky solve. Returns
+    False when ``M_total`` is not positive definite."""
+    nv = v.shape[0]
+    M = np.zeros((nv, nv))
+    b = np.empty(nv)
+    for r in range(nv):
+        b[r] = nle[r]
+        for c in range(r, nv):
+            M[r, c] = M_rigid[r, c]
+            M[c, r] = M_rigid[r, c]
+    mass_and_bias(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, q, v, M, b)
+    # Cholesky M = L L^T in the lower triangle of M, then two triangular solves
+    for j in range(nv):
+        d = M[j, j]
+        for k in range(j):
+            d -= M[j, k] * M[j, k]
+        if not d > 0.0:
+            return False
+        d = math.sqrt(d)
+        M[j, j] = d
+        for i in range(j + 1, nv):
+            acc = M[i, j]
+            for k in range(j):
+                acc -= M[i, k] * M[j, k]
+            M[i, j] = acc / d
+    for i in range(nv):
+        acc = tau[i] - b[i]
+        for k in range(i):
+            acc -= M[i, k] * qdd[k]
+        qdd[i] = acc / M[i, i]
+    for i in range(nv - 1, -1, -1):
+        acc = qdd[i]
+        for k in range(i + 1, nv):
+            acc -= M[k, i] * qdd[k]
+        qdd[i] = acc / M[i, i]
+    return True

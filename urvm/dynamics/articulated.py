@@ -157,7 +157,9 @@ class CouplingPredictor:
         # The fluid's share alone (every rigid inertia zero): the plant adds it to Pinocchio's rigid-body terms.
         fluid_only = np.zeros_like(inertia)
         self._fluid_args = self._args[:3] + (fluid_only,) + self._args[4:9] + (fluid,)
-        self._fluid_forces_args = self._args[:3] + (fluid_only,) + self._args[4:]
+        carried = fluid_only.copy()  # hydro forces on the moving bodies; the welded arm links' rigid inertia kept
+        carried[n + 1 :] = inertia[n + 1 :]
+        self._fluid_forces_args = self._args[:3] + (carried,) + self._args[4:]
         self._kernels = _compile()
 
     # ----------------------------------------------------------------- one state
@@ -230,14 +232,31 @@ class CouplingPredictor:
         ``nle``). ``M`` must be a C-contiguous (nv, nv) float array."""
         self._kernels.mass_and_bias(*self._fluid_args, q, v, M, b)
 
+    def plant_forward_dynamics(self, q, v, tau, M_rigid, nle) -> np.ndarray | None:
+        """``qdd`` of the plant from Pinocchio's rigid-body ``M_rigid`` (upper triangle, as
+        ``pin.crba`` fills it) and ``nle``, with the fluid's share added and a Cholesky solve, in
+        one compiled call; None when the total mass matrix is not positive definite."""
+        qdd = np.empty(self.nv)
+        if not self._kernels.forward_dynamics(*self._fluid_args, q, v, tau, M_rigid, nle, qdd):
+            return None
+        return qdd
+
     def hydro_forces(self, q, v, qdd) -> tuple[np.ndarray, np.ndarray]:
-        """Hydrodynamic force on the bodies of each joint (LOCAL, about the joint origin), the
-        added mass of the full acceleration included: ``(njoints, 6)`` (row 0, the universe,
-        zero), and ``(n_arms, 6)`` on each arm's links welded to the vehicle (vehicle frame)."""
+        """What the plant's RNEA junction needs at the accelerations ``qdd``.
+
+        Returns
+        -------
+        F : (njoints, 6) array
+            Hydrodynamic force on the bodies of each joint (LOCAL, about the joint origin), the
+            added mass of the full acceleration included (row 0, the universe, zero).
+        W_fixed : (n_arms, 6) array
+            The wrench the vehicle applies to arm k's links welded to it to carry them along,
+            ``I (a_B - g_B) + v_B x* I v_B - F_hydro`` (vehicle frame, about its origin).
+        """
         F = np.empty((len(self._args[0]), 6))
         F_fixed = np.empty((self.n_arms, 6))
         self._kernels.body_forces(*self._fluid_forces_args, q, v, qdd, F, F_fixed)
-        return F, F_fixed
+        return F, -F_fixed
 
     def _not_physical(self, q, v, where=""):
         raise SimulationError(

@@ -46,19 +46,20 @@ class HydroOptions:
 
 
 def _coriolis_bilinear(M: np.ndarray) -> np.ndarray:
-    """``Q`` (6 x 36) with ``Q vec(nu nu^T) = C_A(nu) nu`` for the added mass ``M`` (Fossen Eq. 6.43)."""
+    """``Q`` (6 x 36) with ``Q vec(nu nu^T) = C_A(nu) nu`` for the added mass ``M`` (Fossen Eq. 6.43).
+
+    Column ``6 i + k`` is ``B(e_i, e_k)`` of the bilinear form
+    ``B(x, y) = [y_w x a1; y_v x a1 + y_w x a2]``, ``a = M x``, so ``B(nu, nu) = C_A(nu) nu``.
+    With ``e x a = -S(a) e``: the block of ``y_v`` is ``[0; -S(a1)]`` and that of ``y_w`` is
+    ``[-S(a1); -S(a2)]``, ``a = M e_i`` the i-th column of ``M``.
+    """
     Q = np.zeros((6, 36))
-    eye = np.eye(6)
     for i in range(6):
-        for k in range(6):
-            Q[:, 6 * i + k] = _bilinear(M, eye[i], eye[k])
+        S1, S2 = skew(M[:3, i]), skew(M[3:, i])
+        Q[3:, 6 * i : 6 * i + 3] = -S1
+        Q[:3, 6 * i + 3 : 6 * i + 6] = -S1
+        Q[3:, 6 * i + 3 : 6 * i + 6] = -S2
     return Q
-
-
-def _bilinear(M, x, y):
-    """``B(x, y) = [y_w x a1; y_v x a1 + y_w x a2]`` with ``a = M x``; ``B(nu, nu) = C_A(nu) nu``."""
-    a = M @ x
-    return np.concatenate([np.cross(y[3:], a[:3]), np.cross(y[:3], a[:3]) + np.cross(y[3:], a[3:])])
 
 
 class _HydroTable:
@@ -197,9 +198,11 @@ class System:
         self._zero_v = np.zeros(model.nv)
         self._predictor = None
         self._fluid = None
+        self._mounts = [np.array(model.frames[arm.mount_frame_id].placement.translation) for arm in system_model.arms]
         self._fext = pin.StdVec_Force()
         for _ in range(model.njoints):
             self._fext.append(pin.Force.Zero())
+        self._fext_vectors = [self._fext[j].vector for j in range(model.njoints)]
 
     # ----------------------------------------------------------------- descriptors
     @property
@@ -302,8 +305,8 @@ class System:
         fluid = self._compiled()
         if fluid is None:
             return self._assemble_reference(q, v)
-        M = pin.crba(self.model, self.data, q).copy()
-        b = pin.nonLinearEffects(self.model, self.data, q, v).copy()
+        M = pin.crba(self.model, self.data, q)  # new arrays, each call (not views of data)
+        b = pin.nonLinearEffects(self.model, self.data, q, v)
         fluid.fluid_terms(q, v, M, b)
         return M, b
 
@@ -376,6 +379,13 @@ class System:
             Generalized input: body wrench on the vehicle (body frame, about its origin) and
             joint torques.
         """
+        fluid = self._compiled()
+        if fluid is not None:  # Pinocchio's rigid-body terms; the fluid's share and the solve compiled
+            model, data = self.model, self.data
+            qdd = fluid.plant_forward_dynamics(q, v, tau, pin.crba(model, data, q), pin.nonLinearEffects(model, data, q, v))
+            if qdd is None:
+                raise SimulationError(f"the mass matrix is not positive definite at q = {q}", state=(q, v))
+            return qdd
         M, b = self._assemble(q, v)
         # Cholesky solve reading the upper triangle only (Pinocchio's CRBA fills that one).
         _, qdd, info = dposv(M, tau - b, lower=0)
@@ -417,19 +427,35 @@ class System:
         return self._body_forces(q, v, qdd)[0]
 
     def _body_forces(self, q, v, qdd):
-        """``({joint: force}, [force on each arm's welded links])``, LOCAL frames."""
+        """``({joint: hydro force, LOCAL}, [wrench on each arm's welded links])``.
+
+        The second item is what the vehicle applies to arm k's links welded to it (vehicle
+        frame, about its origin) to carry them along: ``I (a_B - g_B) + v_B x* I v_B - F_hydro``.
+        """
         fluid = self._compiled()
         if fluid is not None:
-            F, F_fixed = fluid.hydro_forces(q, v, qdd)
-            return {j: F[j] for j in self._t.joints}, list(F_fixed)
-        pin.forwardKinematics(self.model, self.data, q, v, qdd)
+            F, W_fixed = fluid.hydro_forces(q, v, qdd)
+            return {j: F[j] for j in self._t.joints}, W_fixed
+        model, data = self.model, self.data
+        pin.forwardKinematics(model, data, q, v, qdd)
         t = self._t
         F = t.forces(*self._gather(t.joints))
-        fixed = [table.forces(*self._gather(table.joints))[0] if table.joints else np.zeros(6) for table in self._arm_fixed]
-        return {j: F[k] for k, j in enumerate(t.joints)}, fixed
+        v_B = data.v[VEHICLE_JOINT]
+        a_g = data.a[VEHICLE_JOINT] - data.oMi[VEHICLE_JOINT].actInv(model.gravity)
+        W_fixed = []
+        for arm, table in zip(self.arms, self._arm_fixed):
+            I = arm.fixed_inertia
+            w = (I * a_g + v_B.cross(I * v_B)).vector
+            W_fixed.append(w - table.forces(*self._gather(table.joints))[0] if table.joints else w)
+        return {j: F[k] for k, j in enumerate(t.joints)}, W_fixed
 
     def junction_wrenches(self, q, v, qdd) -> np.ndarray:
         """The wrench each arm exerts on the vehicle at its mount, from Pinocchio's RNEA.
+
+        The hydrodynamic force of every arm link (added mass of the full acceleration
+        included) enters ``pin.rnea`` as an external force; the force each root joint of the arm
+        transmits (``data.f``), moved to the vehicle, plus what carries the arm's welded links,
+        is the wrench the vehicle applies to the arm.
 
         Returns
         -------
@@ -438,28 +464,19 @@ class System:
             (the origin of the arm's root link).
         """
         model, data = self.model, self.data
-        forces, fixed_forces = self._body_forces(q, v, qdd)
-        fext = self._fext
+        forces, W_fixed = self._body_forces(q, v, qdd)
+        fext = self._fext_vectors  # views of the external forces handed to RNEA, written in place
         for j, f in forces.items():
-            fext[j] = pin.Force(f)
-        pin.rnea(model, data, q, v, qdd, fext)
-        out = np.zeros((len(self.arms), 6))
-        if not self.arms:
-            return out
-        v_B = data.v[VEHICLE_JOINT]
-        a_gf_B = data.a_gf[VEHICLE_JOINT]  # RNEA's acceleration minus gravity, a_B - g_B
+            fext[j][:] = f
+        pin.rnea(model, data, q, v, qdd, self._fext)
+        out = np.empty((len(self.arms), 6))
         for i, arm in enumerate(self.arms):
-            on_arm = np.zeros(6)  # wrench the vehicle applies to the arm, body frame, about B's origin
+            on_arm = W_fixed[i].copy()  # wrench the vehicle applies to the arm, body frame, about B's origin
             for k in arm.root_joints:
                 on_arm += data.liMi[k].act(data.f[k]).vector
-            I = arm.fixed_inertia
-            if I.mass > 0:
-                on_arm += (I * a_gf_B + v_B.cross(I * v_B)).vector
-            on_arm -= fixed_forces[i]
-            f, m = -on_arm[:3], -on_arm[3:]
-            p = model.frames[arm.mount_frame_id].placement.translation
+            f = -on_arm[:3]
             out[i, :3] = f
-            out[i, 3:] = m - cross(p, f)
+            out[i, 3:] = -on_arm[3:] - cross(self._mounts[i], f)
         return out
 
     def predictor(self):

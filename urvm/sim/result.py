@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -15,7 +16,15 @@ _ARRAYS = ("t", "q", "v", "tau_joint", "wrench_cmd", "wrench_body", "actuator_st
 
 def quat_to_euler_zyx(quat_xyzw: np.ndarray) -> np.ndarray:
     """Roll, pitch, yaw (ZYX) of unit quaternions (x, y, z, w) of R_NB, rad (Fossen 2011, Eq. 2.64)."""
-    x, y, z, w = np.moveaxis(np.asarray(quat_xyzw, dtype=float), -1, 0)
+    quat_xyzw = np.asarray(quat_xyzw, dtype=float)
+    if quat_xyzw.shape == (4,):  # one quaternion (the simulator's every step): scalar math
+        x, y, z, w = quat_xyzw.tolist()
+        return np.array([
+            math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y)),
+            math.asin(min(1.0, max(-1.0, 2 * (w * y - z * x)))),
+            math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)),
+        ])
+    x, y, z, w = np.moveaxis(quat_xyzw, -1, 0)
     roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
     pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
     yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))

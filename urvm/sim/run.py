@@ -30,6 +30,7 @@ import urvm
 from urvm.actuators.thrusters import ThrusterArray, WrenchActuator
 from urvm.control.base import Measurement
 from urvm.errors import ControllerError, ScenarioError
+from urvm.hydro.formulas import cross
 from urvm.sim.metrics import run_metrics
 from urvm.sim.result import Result, quat_to_euler_zyx
 from urvm.sim.scenario import Scenario, parse_controller_name, scenario_to_dict
@@ -172,7 +173,7 @@ class TetherDisturbance:
             d = q[:3] + R @ self.attach_B - self.anchor_N
             F = F - self.k * np.array([d[0], d[1], 0.0])
         F_B = R.T @ F
-        return np.concatenate([F_B, np.cross(self.attach_B, F_B)])
+        return np.concatenate([F_B, cross(self.attach_B, F_B)])
 
 
 # ------------------------------------------------------------------------------ parts of a run

@@ -46,12 +46,13 @@ def _as_function(value, size: int, name: str) -> Callable[[float], np.ndarray]:
 
 
 def _check_state(t, q, v, nj):
+    vv, pp = float(v @ v), float(q[:3] @ q[:3])
+    if vv < (MAX_LINEAR_SPEED / 2) ** 2 and pp < (MAX_DISTANCE / 2) ** 2 and math.isfinite(float(q @ q)):
+        return  # far inside every bound, and finite (a NaN fails every comparison): the hot path's test
     if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
         bad = "q" if not np.all(np.isfinite(q)) else "v"
         idx = int(np.flatnonzero(~np.isfinite(q if bad == "q" else v))[0])
         raise SimulationError(f"simulation diverged at t = {t:.4f} s: {bad}[{idx}] is not finite", time=t, state=(q, v))
-    if max(abs(v).max(), abs(q[:3]).max() / 100.0) < MAX_LINEAR_SPEED / 2:
-        return  # far inside every bound (the cheap test of the hot path)
     checks = (
         (np.linalg.norm(v[:3]), MAX_LINEAR_SPEED, "vehicle linear speed", "m/s"),
         (np.linalg.norm(v[3:6]), MAX_ANGULAR_SPEED, "vehicle angular speed", "rad/s"),
@@ -226,6 +227,8 @@ def simulate(
             callback(t, q, v)
 
     start = {"a": None}  # acceleration at the current state, when record() computed it
+    if hasattr(system, "_compiled"):
+        system._compiled()  # load the compiled fluid model before the clock starts
     wall0 = time.perf_counter()
     progress_every = max(1, n_steps // 100)
     i_rec = 0
