@@ -115,10 +115,10 @@ class CouplingFeedforward:
 
     def coupling(self, m: Measurement, u: np.ndarray) -> np.ndarray:
         """The arms' wrench on the vehicle (body origin) when the vehicle moves as if alone under ``u``."""
-        from urvm.control.vehicle_model import rotation_from_quaternion
-
         q, v = m.q, m.v
-        nu_dot = self.vehicle.acceleration(rotation_from_quaternion(q[3:7]), v[:6], u)
+        x, y, z, w = q[3:7].tolist()
+        e_z = (2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y))  # third row of R_NB
+        nu_dot = self.vehicle.acceleration_down(e_z, v[:6], u)
         _, W = self._predictor.predict_hybrid(q, v, nu_dot, m.tau_joint)
         return _at_body_origin(W, self._mounts)
 

@@ -34,7 +34,7 @@ import numpy as np
 from scipy.linalg.lapack import dsyevd as _dsyevd
 
 from urvm.control.base import Measurement
-from urvm.control.vehicle_model import VehicleModel
+from urvm.control.vehicle_model import VehicleModel, coriolis_restoring
 from urvm.errors import ControllerError
 
 __all__ = ["SlidingModeController", "PAPER_GAINS", "DEFAULT_UNCERTAINTY", "as_gain_matrix"]
@@ -273,7 +273,7 @@ class SlidingModeController:
         rho += self._d_bar(m.tau_joint)
         K_s = rho + self.eta_margin
         ns = math.sqrt(s @ s)
-        tau = self.K_D @ s + self._M @ r_dot + Dr + _coriolis_restoring(self._M, nu, r, e_z, model)
+        tau = self.K_D @ s + self._M @ r_dot + Dr + coriolis_restoring(self._M, nu, r, e_z, model)
         tau += (K_s / max(ns, self.phi)) * s
         self.last_s = s
         self.last_K_s = K_s
@@ -315,26 +315,3 @@ def _sigma_max(D: np.ndarray, symmetric: bool) -> float:
         if info == 0:
             return float(w[-1])
     return float(np.linalg.svd(D, compute_uv=False)[0])
-
-
-def _coriolis_restoring(M, nu, r, e_z, model) -> np.ndarray:
-    """``C(nu) r + g(eta)`` in scalar arithmetic (Fossen 2011, Eq. 6.43 and 4.6).
-
-    ``C(nu) r = [-a1 x r2; -a1 x r1 - a2 x r2]`` with ``[a1; a2] = M nu``;
-    ``g = -[F e_z; m x e_z]``.
-    """
-    a0, a1, a2, a3, a4, a5 = (M @ nu).tolist()
-    r0, r1, r2, r3, r4, r5 = r.tolist()
-    ex, ey, ez = e_z
-    F = model.net_weight
-    mx, my, mz = model.first_moment.tolist()
-    return np.array(
-        [
-            -(a1 * r5 - a2 * r4) - F * ex,
-            -(a2 * r3 - a0 * r5) - F * ey,
-            -(a0 * r4 - a1 * r3) - F * ez,
-            -(a1 * r2 - a2 * r1) - (a4 * r5 - a5 * r4) - (my * ez - mz * ey),
-            -(a2 * r0 - a0 * r2) - (a5 * r3 - a3 * r5) - (mz * ex - mx * ez),
-            -(a0 * r1 - a1 * r0) - (a3 * r4 - a4 * r3) - (mx * ey - my * ex),
-        ]
-    )

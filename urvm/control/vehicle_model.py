@@ -310,8 +310,15 @@ class VehicleModel:
         return np.column_stack([self.damping_times(nu, e) for e in np.eye(6)])
 
     def acceleration(self, R_NB: np.ndarray, nu: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        """``nu_dot`` of the model: ``M^-1 (tau - C(nu) nu - D(nu) nu - g(eta))``."""
-        return self.M_inv @ (tau - self.coriolis_times(nu, nu) - self.damping_times(nu, nu) - self.restoring(R_NB))
+        """``nu_dot`` of the model: ``M^-1 (tau - C(nu) nu - D(nu) nu - g(eta))``.
+
+        Only the third row of ``R_NB`` (the world's z axis in body axes) is read.
+        """
+        return self.acceleration_down(R_NB[2], nu, tau)
+
+    def acceleration_down(self, e_z, nu: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """:meth:`acceleration` from ``e_z = R_NB^T [0 0 1]``, the world's z axis (down) in body axes."""
+        return self.M_inv @ (tau - coriolis_restoring(self.M, nu, nu, e_z, self) - self.damping_times(nu, nu))
 
     # ------------------------------------------------------------------ linearization data
     @property
@@ -363,3 +370,26 @@ def _arm_restoring_bound(msys, data) -> float:
 
 def _cross3(a, b):
     return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+def coriolis_restoring(M, nu, r, e_z, model) -> np.ndarray:
+    """``C(nu) r + g(eta)`` in scalar arithmetic (Fossen 2011, Eq. 6.43 and 4.6).
+
+    ``C(nu) r = [-a1 x r2; -a1 x r1 - a2 x r2]`` with ``[a1; a2] = M nu``;
+    ``g = -[F e_z; m x e_z]``.
+    """
+    a0, a1, a2, a3, a4, a5 = (M @ nu).tolist()
+    r0, r1, r2, r3, r4, r5 = r.tolist()
+    ex, ey, ez = e_z
+    F = model.net_weight
+    mx, my, mz = model.first_moment.tolist()
+    return np.array(
+        [
+            -(a1 * r5 - a2 * r4) - F * ex,
+            -(a2 * r3 - a0 * r5) - F * ey,
+            -(a0 * r4 - a1 * r3) - F * ez,
+            -(a1 * r2 - a2 * r1) - (a4 * r5 - a5 * r4) - (my * ez - mz * ey),
+            -(a2 * r0 - a0 * r2) - (a5 * r3 - a3 * r5) - (mz * ex - mx * ez),
+            -(a0 * r1 - a1 * r0) - (a3 * r4 - a4 * r3) - (mx * ey - my * ex),
+        ]
+    )
