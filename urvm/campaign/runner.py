@@ -444,6 +444,9 @@ def run_campaign(path_or_campaign, out_dir, *, workers: int | None = None, sched
     stats = {"new_runs": 0, "skipped": skipped, "designs": 0, "workers": 0, "lost": 0}
 
     if todo:
+        # Compile (or load) the kernels here first: the workers then load them from numba's cache
+        # instead of each compiling them at once on a fresh install.
+        urvm.load_system(campaign.base_scenario().system).warm_up()
         stats.update(_compute(campaign, list(todo.values()), out, fragments, workers, scheduler, progress,
                               make_controller))
     elif progress is not None:

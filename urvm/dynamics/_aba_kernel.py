@@ -27,14 +27,14 @@ from numba import njit
 FREE_FLYER, REVOLUTE, REVOLUTE_UNBOUNDED, PRISMATIC = 0, 1, 2, 3
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _cross(a, b, out):
     out[0] = a[1] * b[2] - a[2] * b[1]
     out[1] = a[2] * b[0] - a[0] * b[2]
     out[2] = a[0] * b[1] - a[1] * b[0]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _matvec6(M, x, out):
     for r in range(6):
         acc = 0.0
@@ -43,7 +43,7 @@ def _matvec6(M, x, out):
         out[r] = acc
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _motion_to_child(R, p, m, out):
     """``X m``: a motion of the parent frame in the child frame."""
     w0, w1, w2 = m[3], m[4], m[5]
@@ -55,7 +55,7 @@ def _motion_to_child(R, p, m, out):
         out[3 + r] = R[0, r] * w0 + R[1, r] * w1 + R[2, r] * w2
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _force_to_parent_add(R, p, f, out):
     """``out += X^T f``: a force of the child frame added in the parent frame."""
     f0 = R[0, 0] * f[0] + R[0, 1] * f[1] + R[0, 2] * f[2]
@@ -71,7 +71,7 @@ def _force_to_parent_add(R, p, f, out):
     out[5] += p[0] * f1 - p[1] * f0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _inertia_to_parent_add(R, p, Ia, out, X, T):
     """``out += X^T Ia X`` for a 6 x 6 (articulated) inertia of the child frame (``X``, ``T``: scratch)."""
     X[:] = 0.0
@@ -99,7 +99,7 @@ def _inertia_to_parent_add(R, p, Ia, out, X, T):
             out[r, c] += acc
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _slot_bias(s, V, oR, inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, out, work):
     """``out = v x* (I v) - I [g; 0] - F(v, R)`` for slot ``s`` (module docstring of articulated);
     ``work``: 48 floats of scratch."""
@@ -171,7 +171,7 @@ def _slot_bias(s, V, oR, inertia, added_mass, damping, buoyancy, quad_ptr, quad_
         out[3 + r] -= f * t[r]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _placement(kind, axis, pl, q, iq, R, p):
     """Joint i in its parent: placement times the joint's own motion at ``q``."""
     p0 = p1 = p2 = 0.0
@@ -203,7 +203,7 @@ def _placement(kind, axis, pl, q, iq, R, p):
         p[r] = pl[9 + r] + r0 * p0 + r1 * p1 + r2 * p2
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _subspace(kind, axis, S):
     S[:] = 0.0
     if kind == PRISMATIC:

@@ -39,6 +39,10 @@ prismatic (aligned, unaligned) joints below it; another joint type raises ``Mode
 
 from __future__ import annotations
 
+import os
+import sys
+from pathlib import Path
+
 import numpy as np
 import pinocchio as pin
 
@@ -62,13 +66,26 @@ _kernels = None
 
 
 def _compile():
-    """The numba kernels, compiled (or loaded from numba's cache) on first use."""
+    """The numba kernels module; numba compiles each kernel on its first call (about 30 s in
+    all on the machine of docs/benchmarks.md, once after installing) and caches it beside the
+    source, so later processes load it in a fraction of a second."""
     global _kernels
     if _kernels is None:
         from urvm.dynamics import _aba_kernel
 
+        if not _cached(_aba_kernel):
+            print("urvm: compiling the dynamics kernels (first use after installing, about 30 s; cached afterwards)",
+                  file=sys.stderr, flush=True)
         _kernels = _aba_kernel
     return _kernels
+
+
+def _cached(module) -> bool:
+    """Whether numba's cache holds this module's plant kernel (its default place or NUMBA_CACHE_DIR)."""
+    places = [Path(module.__file__).parent / "__pycache__"]
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        places.append(Path(os.environ["NUMBA_CACHE_DIR"]))
+    return any(any(p.rglob("_aba_kernel.forward_dynamics-*.nbi")) for p in places if p.is_dir())
 
 
 class CouplingPredictor:
@@ -161,6 +178,18 @@ class CouplingPredictor:
         carried[n + 1 :] = inertia[n + 1 :]
         self._fluid_forces_args = self._args[:3] + (carried,) + self._args[4:]
         self._kernels = _compile()
+
+    def warm_up(self) -> None:
+        """Call every kernel once, so that each is compiled (or loaded from the cache) now: before
+        a timed run, or before worker processes fork."""
+        q, v = pin.neutral(self.system.model), np.zeros(self.nv)
+        self.predict(q, v, v)
+        self.predict_hybrid(q, v, v[:6], v[6:])
+        self.predict_batch(q[None], v[None], v[None])
+        self.hydro_forces(q, v, v)
+        M = np.zeros((self.nv, self.nv))
+        self.fluid_terms(q, v, M, v.copy())
+        self.plant_forward_dynamics(q, v, v, np.eye(self.nv), v)
 
     # ----------------------------------------------------------------- one state
     def predict(self, q, v, tau) -> tuple[np.ndarray, np.ndarray]:

@@ -300,6 +300,14 @@ class System:
                     self._fluid = False
         return self._fluid or None
 
+    def warm_up(self) -> "System":
+        """Compile (or load from numba's cache) the compiled engine's kernels now rather than at
+        the first evaluation: before a timed run or before worker processes fork."""
+        fluid = self._compiled()
+        if fluid is not None:
+            fluid.warm_up()
+        return self
+
     def _assemble(self, q, v):
         """``(M_total, b)`` at ``(q, v)``; ``M_total``'s upper triangle is the one to read."""
         fluid = self._compiled()

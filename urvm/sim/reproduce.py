@@ -182,7 +182,7 @@ def _prewarm(scenario, names, make_controller) -> None:
     Forked workers inherit them (module imports and the model cache), instead of each paying
     for them. It changes no number: the model is built by the same code from the same files.
     """
-    build_plant(scenario)
+    build_plant(scenario).warm_up()  # the compiled kernels, in memory before the fork
     if make_controller is None and any(n != "none" for n in names):
         import urvm.control.registry  # noqa: F401
         if any("hinf" in n for n in names):

@@ -227,8 +227,8 @@ def simulate(
             callback(t, q, v)
 
     start = {"a": None}  # acceleration at the current state, when record() computed it
-    if hasattr(system, "_compiled"):
-        system._compiled()  # load the compiled fluid model before the clock starts
+    if hasattr(system, "warm_up"):
+        system.warm_up()  # compiled kernels loaded (or compiled) before the clock starts
     wall0 = time.perf_counter()
     progress_every = max(1, n_steps // 100)
     i_rec = 0
