@@ -120,3 +120,29 @@ def test_feedforward_needs_an_arm_and_keeps_its_own_workspace():
     assert ff.model_system is not model and ff.model_system.data is not model.data
     with pytest.raises(ControllerError, match="arm"):
         make_controller("smc", urvm.load_system("workclass-rov"), feedforward=True)
+
+
+@pytest.mark.parametrize("name", ["paper", "bluerov2-alpha5"])
+def test_coupling_is_the_arm_rows_at_the_vehicle_alone_acceleration(name):
+    # Independent construction of the feedforward's definition (module docstring): the vehicle
+    # body alone's acceleration from VehicleModel(include_arms=False) (its own parametrization:
+    # Jacobians of the vehicle's elements, Fossen's C(nu) and g(eta)), the arm rows of the
+    # reference engine's M and b, then the reference engine's RNEA junction moved to the body
+    # origin. Tolerance: round-off of two different algorithms (1e-9 relative).
+    model = urvm.load_system(name).scaled(added_mass=1.2, damping=1.2)
+    reference = model.with_engine("reference")
+    vehicle = VehicleModel.from_system(model, 0.0, 0.0, include_arms=False)
+    ff = CouplingFeedforward(Trim(np.zeros(6)), model)
+    p = model.model.frames[model.arms[0].mount_frame_id].placement.translation
+    rng = np.random.default_rng(3)
+    for q, v in _states(model):
+        u, tau_j = 100.0 * rng.normal(size=6), 20.0 * rng.normal(size=model.n_joints)
+        x, y, z, w = q[3:7]
+        e_z = np.array([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)])
+        nu_dot = vehicle.acceleration(np.vstack([np.zeros((2, 3)), e_z]), v[:6], u)
+        M, b = reference.mass_matrix(q), reference.bias(q, v)
+        qdd = np.concatenate([nu_dot, np.linalg.solve(M[6:, 6:], tau_j - b[6:] - M[6:, :6] @ nu_dot)])
+        wj = reference.junction_wrenches(q, v, qdd)[0]
+        expected = np.concatenate([wj[:3], wj[3:] + np.cross(p, wj[:3])])
+        got = ff.coupling(measure(0.0, q, v, tau_j), u)
+        np.testing.assert_allclose(got, expected, atol=1e-9 * np.abs(expected).max())

@@ -6,22 +6,23 @@ the vehicle, moved from each mount to the body origin::
     tau = u - sum_arms [f; m + p_BM x f],    (f, m) = junction wrench of the arm at its mount M
 
 The prediction is the articulated-body computation of the controller's *own* model System
-(imperfect added mass and damping): ``qdd = forward_dynamics(q, v, [tau_B; tau_joint])`` from
-the measured state and the pilot's commanded joint torques, then
-``junction_wrenches(q, v, qdd)`` (Pinocchio's RNEA with every link's hydrodynamics).
+(imperfect added mass and damping) from the measured state and the pilot's commanded joint
+torques, by the compiled ABA predictor (:mod:`urvm.dynamics.articulated`), with every link's
+hydrodynamics.
 
 The vehicle wrench in that prediction is the command being formed, which itself depends on
 the prediction. It is solved for exactly: the feedforward's aim is that the vehicle moves as
-the vehicle alone would under ``u``, i.e. with ``nu_dot* = M_v^-1 (u - C_v nu - D_v nu - g_v)``
-of the model's vehicle body (:class:`~urvm.control.vehicle_model.VehicleModel` with
-``include_arms=False``). The arm rows of the model's equations of motion then give the arm's
-accelerations, ``M_aa qdd_a = tau_joint - b_a - M_av nu_dot*``, and the junction wrenches at
+the vehicle alone would under ``u``, i.e. with ``nu_dot* = M_v^-1 (u - p_v)`` of the model's
+vehicle body (its own rigid inertia and added mass ``M_v``; velocity, damping, weight and
+buoyancy terms ``p_v``; no arm link: the same body as
+:class:`~urvm.control.vehicle_model.VehicleModel` with ``include_arms=False``). The arms then
+move from their torques with the vehicle so (the ABA with the root's acceleration given, the
+arm rows ``M_aa qdd_a = tau_joint - b_a - M_av nu_dot*``), and the junction wrenches at
 ``(nu_dot*, qdd_a)`` are the ones that make the vehicle rows hold with
-``tau_B = u - sum T w`` (Newton-Euler split at the mounts). That is the hybrid mode of the
-compiled articulated-body predictor (:meth:`~urvm.dynamics.articulated.CouplingPredictor.predict_hybrid`):
-one call of a few microseconds per step, no iteration. When the model is exact the arm's whole effect is removed, so the
-base controller should be built on the vehicle alone (:func:`~urvm.control.registry.make_controller`
-does so).
+``tau_B = u - sum T w`` (Newton-Euler split at the mounts). One compiled call per step
+(:meth:`~urvm.dynamics.articulated.CouplingPredictor.predict_feedforward`), no iteration. When
+the model is exact the arm's whole effect is removed, so the base controller should be built on
+the vehicle alone (:func:`~urvm.control.registry.make_controller` does so).
 """
 
 from __future__ import annotations
@@ -94,19 +95,13 @@ class CouplingFeedforward:
     """
 
     def __init__(self, controller, model_system):
-        from urvm.control.vehicle_model import VehicleModel
-
         if not model_system.arms:
             raise ControllerError("the model System has no arm: there is no coupling to feed forward")
-        if model_system.nq != model_system.nv + 1:
-            raise ControllerError("the coupling feedforward needs arm joints with one configuration variable each")
         self.controller = controller
         self.model_system = model_system.copy()
-        self.vehicle = VehicleModel.from_system(self.model_system, 0.0, 0.0, include_arms=False)
         self.dt = controller.dt
         self.name = getattr(controller, "name", type(controller).__name__) + "+ff"
         self.last_coupling = np.zeros(6)
-        self._mounts = [model_system.model.frames[a.mount_frame_id].placement.translation.copy() for a in model_system.arms]
         self._predictor = self.model_system.predictor()
 
     def reset(self) -> None:
@@ -115,12 +110,7 @@ class CouplingFeedforward:
 
     def coupling(self, m: Measurement, u: np.ndarray) -> np.ndarray:
         """The arms' wrench on the vehicle (body origin) when the vehicle moves as if alone under ``u``."""
-        q, v = m.q, m.v
-        x, y, z, w = q[3:7].tolist()
-        e_z = (2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y))  # third row of R_NB
-        nu_dot = self.vehicle.acceleration_down(e_z, v[:6], u)
-        _, W = self._predictor.predict_hybrid(q, v, nu_dot, m.tau_joint)
-        return _at_body_origin(W, self._mounts)
+        return self._predictor.predict_feedforward(m.q, m.v, u, m.tau_joint)
 
     def step(self, m: Measurement) -> np.ndarray:
         u = np.asarray(self.controller.step(m), dtype=float)

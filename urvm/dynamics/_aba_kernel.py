@@ -311,9 +311,12 @@ def _pass1(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr, 
 
 @njit(cache=True)
 def predict(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, arm_roots, arm_mount,
-            n_arms, fluid, q, v, tau, a_root, mode, qdd, W):
-    """Accelerations ``qdd`` and junction wrenches ``W`` of one state (in place); returns False
-    when an articulated inertia is not positive definite (a non-physical model)."""
+            n_arms, fluid, q, v, tau, a_root, mode, qdd, W, W_B):
+    """Accelerations ``qdd``, junction wrenches ``W`` (each about its mount) and their sum about
+    the body origin ``W_B``, of one state (in place). The vehicle's acceleration: ``mode`` 0,
+    from ``tau`` (forward dynamics); 1, ``a_root`` (hybrid); 2, that of the vehicle body alone
+    (the last slot) under ``tau[:6]``. Returns False when an articulated inertia is not positive
+    definite (a non-physical model)."""
     n = topo.shape[0] - 1
     Rl, oR, pl, IA, six, D, u, work, mats, vecs, t = _workspace(n)
     V, C, P0, P, U, A, F = six[0], six[1], six[2], six[3], six[4], six[5], six[6]
@@ -354,8 +357,17 @@ def predict(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr,
             m[r] = tau[topo[1, 3] + r] - P[1, r]
         if not _solve_spd6(IA[1], m, A[1], X6, pa):
             return False
-    else:
+    elif mode == 1:
         A[1] = a_root
+    else:
+        vs = inertia.shape[0] - 1
+        _slot_bias(vs, V[1], oR[1], inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, m, work)
+        for r in range(6):
+            m[r] = tau[topo[1, 3] + r] - m[r]
+            for c in range(6):
+                Ia[r, c] = inertia[vs, r, c] + added_mass[vs, r, c]
+        if not _solve_spd6(Ia, m, A[1], X6, pa):
+            return False
     iv1 = topo[1, 3]
     qdd[iv1 : iv1 + 6] = A[1]
     # pass 3: accelerations, root to leaves
@@ -400,6 +412,13 @@ def predict(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr,
         for r in range(3):
             W[k, r] = f[r]
             W[k, 3 + r] = -on_arm[3 + r] - t[r]
+    # their sum about the body origin: [f; m + p x f] = -on_arm summed
+    W_B[:] = 0.0
+    for k in range(n_arms):
+        _cross(arm_mount[k], W[k, 0:3], t)
+        for r in range(3):
+            W_B[r] += W[k, r]
+            W_B[3 + r] += W[k, 3 + r] + t[r]
     return True
 
 
@@ -408,9 +427,10 @@ def predict_batch(topo, axes, place, inertia, added_mass, damping, buoyancy, qua
                   n_arms, fluid, Q, V, T, QDD, W):
     """:func:`predict` for each row; returns the index of the first non-physical state, or -1."""
     a_root = np.zeros(6)
+    W_B = np.empty(6)
     for k in range(Q.shape[0]):
         ok = predict(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, arm_roots, arm_mount,
-                     n_arms, fluid, Q[k], V[k], T[k], a_root, 0, QDD[k], W[k])
+                     n_arms, fluid, Q[k], V[k], T[k], a_root, 0, QDD[k], W[k], W_B)
         if not ok:
             return k
     return -1

@@ -133,7 +133,10 @@ class CouplingPredictor:
             M = model.jointPlacements[i]
             place[i, :9], place[i, 9:] = M.rotation.ravel(), M.translation
         n_arms = len(system.arms)
-        n_slots = n + 1 + n_arms  # slot i: joint i's bodies; slot n + 1 + k: arm k's links welded to the vehicle
+        # slot i: joint i's bodies; slot n + 1 + k: arm k's links welded to the vehicle; the last
+        # slot: the vehicle body alone (joint 1's bodies without those arm links)
+        n_slots = n + 2 + n_arms
+        vehicle_slot = n + 1 + n_arms
         inertia = np.zeros((n_slots, 6, 6))
         for i in range(1, n + 1):
             inertia[i] = model.inertias[i].matrix()
@@ -141,8 +144,14 @@ class CouplingPredictor:
         damping = np.zeros((n_slots, 6, 6))
         buoyancy = np.zeros((n_slots, 4))  # buoyancy force along the world's z, N, and the centre of buoyancy
         quad_slot, quad_mats = [], []
-        tables = [(system._t, None)] + [(t, n + 1 + k) for k, t in enumerate(system._arm_fixed)]
         opts = system.options
+        from urvm.dynamics.plant import _HydroTable
+
+        vehicle_table = _HydroTable([e for e in system.system_model.elements if e.owner == "vehicle"], opts)
+        if any(j != VEHICLE_JOINT for j in vehicle_table.joints):
+            raise ModelError("a vehicle link moves relative to the vehicle body", file=name, field="joints")
+        tables = ([(system._t, None)] + [(t, n + 1 + k) for k, t in enumerate(system._arm_fixed)]
+                  + [(vehicle_table, vehicle_slot)])
         for table, fixed_slot in tables:
             for k, j in enumerate(table.joints):
                 s = j if fixed_slot is None else fixed_slot
@@ -160,6 +169,7 @@ class CouplingPredictor:
             arm_roots[k, : len(arm.root_joints)] = arm.root_joints
             arm_mount[k] = model.frames[arm.mount_frame_id].placement.translation
             inertia[n + 1 + k] = arm.fixed_inertia.matrix()
+        inertia[vehicle_slot] = inertia[VEHICLE_JOINT] - inertia[n + 1 : n + 1 + n_arms].sum(axis=0)
         order = np.argsort(quad_slot, kind="stable")
         quad_ptr = np.searchsorted(np.asarray(quad_slot, dtype=np.int64)[order], np.arange(n_slots + 1)).astype(np.int64)
         quad_mats = np.array(quad_mats).reshape(-1, 3, 6, 6)[order]
@@ -175,7 +185,7 @@ class CouplingPredictor:
         fluid_only = np.zeros_like(inertia)
         self._fluid_args = self._args[:3] + (fluid_only,) + self._args[4:9] + (fluid,)
         carried = fluid_only.copy()  # hydro forces on the moving bodies; the welded arm links' rigid inertia kept
-        carried[n + 1 :] = inertia[n + 1 :]
+        carried[n + 1 : n + 1 + n_arms] = inertia[n + 1 : n + 1 + n_arms]
         self._fluid_forces_args = self._args[:3] + (carried,) + self._args[4:]
         self._kernels = _compile()
 
@@ -185,6 +195,8 @@ class CouplingPredictor:
         q, v = pin.neutral(self.system.model), np.zeros(self.nv)
         self.predict(q, v, v)
         self.predict_hybrid(q, v, v[:6], v[6:])
+        if self.n_arms:
+            self.predict_feedforward(q, v, v[:6], v[6:])
         self.predict_batch(q[None], v[None], v[None])
         self.hydro_forces(q, v, v)
         M = np.zeros((self.nv, self.nv))
@@ -214,7 +226,7 @@ class CouplingPredictor:
         """
         qdd = np.empty(self.nv)
         W = np.empty((self.n_arms, 6))
-        if not self._kernels.predict(*self._args, q, v, tau, _NO_ROOT, 0, qdd, W):
+        if not self._kernels.predict(*self._args, q, v, tau, _NO_ROOT, 0, qdd, W, np.empty(6)):
             self._not_physical(q, v)
         return qdd, W
 
@@ -229,9 +241,29 @@ class CouplingPredictor:
         tau = np.empty(self.nv)
         tau[:6] = 0.0
         tau[6:] = tau_joint
-        if not self._kernels.predict(*self._args, q, v, tau, np.asarray(nu_dot, dtype=float), 1, qdd, W):
+        if not self._kernels.predict(*self._args, q, v, tau, np.asarray(nu_dot, dtype=float), 1, qdd, W, np.empty(6)):
             self._not_physical(q, v)
         return qdd, W
+
+    def predict_feedforward(self, q, v, u, tau_joint) -> np.ndarray:
+        """The coupling a feedforward cancels (:class:`~urvm.control.feedforward.CouplingFeedforward`).
+
+        The vehicle is taken to move as the vehicle body alone would under the wrench ``u``
+        (body frame, about its origin): ``nu_dot* = M_v^-1 (u - p_v)``, with ``M_v`` the
+        vehicle's own rigid inertia plus added mass and ``p_v`` its own velocity, damping,
+        weight and buoyancy terms (no arm link). The arms move from their torques with the
+        vehicle so (:meth:`predict_hybrid`); the result is the sum of their junction wrenches
+        moved to the body origin, ``sum [f; m + p_mount x f]`` (body frame), N and N m.
+        """
+        qdd = np.empty(self.nv)
+        W = np.empty((self.n_arms, 6))
+        W_B = np.empty(6)
+        tau = np.empty(self.nv)
+        tau[:6] = u
+        tau[6:] = tau_joint
+        if not self._kernels.predict(*self._args, q, v, tau, _NO_ROOT, 2, qdd, W, W_B):
+            self._not_physical(q, v)
+        return W_B
 
     def forward_dynamics(self, q, v, tau) -> np.ndarray:
         """Accelerations only (as :meth:`System.forward_dynamics`)."""
