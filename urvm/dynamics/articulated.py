@@ -302,6 +302,11 @@ class CouplingPredictor:
             return None
         return qdd
 
+    def plant_forward_dynamics_kernel(self):
+        """``(kernel, args)`` of :meth:`plant_forward_dynamics` for the plant's hot path:
+        ``kernel(*args, q, v, tau, M_rigid, nle, qdd_out)`` returns False when not positive definite."""
+        return self._kernels.forward_dynamics, self._fluid_args
+
     def hydro_forces(self, q, v, qdd) -> tuple[np.ndarray, np.ndarray]:
         """What the plant's RNEA junction needs at the accelerations ``qdd``.
 

@@ -296,6 +296,7 @@ class System:
             if self.engine == "compiled":
                 try:
                     self._fluid = self.predictor()
+                    self._fd_kernel = self._fluid.plant_forward_dynamics_kernel()
                 except ModelError:  # a joint type the compiled recursions do not have
                     self._fluid = False
         return self._fluid or None
@@ -387,11 +388,11 @@ class System:
             Generalized input: body wrench on the vehicle (body frame, about its origin) and
             joint torques.
         """
-        fluid = self._compiled()
-        if fluid is not None:  # Pinocchio's rigid-body terms; the fluid's share and the solve compiled
+        if self._compiled() is not None:  # Pinocchio's rigid-body terms; the fluid's share and the solve compiled
             model, data = self.model, self.data
-            qdd = fluid.plant_forward_dynamics(q, v, tau, pin.crba(model, data, q), pin.nonLinearEffects(model, data, q, v))
-            if qdd is None:
+            kernel, args = self._fd_kernel
+            qdd = np.empty(model.nv)
+            if not kernel(*args, q, v, tau, pin.crba(model, data, q), pin.nonLinearEffects(model, data, q, v), qdd):
                 raise SimulationError(f"the mass matrix is not positive definite at q = {q}", state=(q, v))
             return qdd
         M, b = self._assemble(q, v)

@@ -86,26 +86,28 @@ class _Integrator:
 
     def step(self, q0, v0, x0, h, t0=0.0, a1=None):
         """One step from time ``t0``; ``a1`` is the acceleration at the start when the caller has it already."""
-        integ = pin.integrate
+        integ, model = pin.integrate, self.model
+        hh, h6 = 0.5 * h, h / 6.0
         if a1 is None:
             a1 = self.accel(q0, v0, x0, t0)
         x1 = self.act_deriv(x0)
         K1 = v0
-        d2 = 0.5 * h * K1
-        q2, v2, x2 = integ(self.model, q0, d2), v0 + 0.5 * h * a1, x0 + 0.5 * h * x1
-        a2, xd2 = self.accel(q2, v2, x2, t0 + 0.5 * h), self.act_deriv(x2)
+        d2 = hh * K1
+        q2, v2, x2 = integ(model, q0, d2), v0 + hh * a1, x0 + hh * x1
+        a2, xd2 = self.accel(q2, v2, x2, t0 + hh), self.act_deriv(x2)
         K2 = self._tangent(q0, d2, v2)
-        d3 = 0.5 * h * K2
-        q3, v3, x3 = integ(self.model, q0, d3), v0 + 0.5 * h * a2, x0 + 0.5 * h * xd2
-        a3, xd3 = self.accel(q3, v3, x3, t0 + 0.5 * h), self.act_deriv(x3)
+        d3 = hh * K2
+        q3, v3, x3 = integ(model, q0, d3), v0 + hh * a2, x0 + hh * xd2
+        a3, xd3 = self.accel(q3, v3, x3, t0 + hh), self.act_deriv(x3)
         K3 = self._tangent(q0, d3, v3)
         d4 = h * K3
-        q4, v4, x4 = integ(self.model, q0, d4), v0 + h * a3, x0 + h * xd3
+        q4, v4, x4 = integ(model, q0, d4), v0 + h * a3, x0 + h * xd3
         a4, xd4 = self.accel(q4, v4, x4, t0 + h), self.act_deriv(x4)
         K4 = self._tangent(q0, d4, v4)
-        q = integ(self.model, q0, h / 6.0 * (K1 + 2 * K2 + 2 * K3 + K4))
-        v = v0 + h / 6.0 * (a1 + 2 * a2 + 2 * a3 + a4)
-        x = x0 + h / 6.0 * (x1 + 2 * xd2 + 2 * xd3 + xd4)
+        # the classical weights 1/6 (1, 2, 2, 1)
+        q = integ(model, q0, h6 * (K1 + K4 + 2.0 * (K2 + K3)))
+        v = v0 + h6 * (a1 + a4 + 2.0 * (a2 + a3))
+        x = x0 + h6 * (x1 + xd4 + 2.0 * (xd2 + xd3))
         return q, v, x
 
 
