@@ -292,8 +292,8 @@ def prediction_speed(quick: bool = False, name: str = "paper") -> dict:
     predictor = system.predictor()
     predictor.predict(q, v, tau)  # compiled (or loaded from numba's cache) before timing
     per_call = {
-        "urvm CouplingPredictor.predict (compiled ABA, added mass as inertia)": best_us(lambda: predictor.predict(q, v, tau), 10 * n_single),
-        "urvm CouplingPredictor.predict_hybrid (vehicle acceleration given)": best_us(
+        "urvm predictor.predict (compiled ABA with added mass)": best_us(lambda: predictor.predict(q, v, tau), 10 * n_single),
+        "urvm predictor.predict_hybrid (vehicle acceleration given)": best_us(
             lambda: predictor.predict_hybrid(q, v, tau[:6], tau[6:]), 10 * n_single),
         "pin.aba (rigid, C++)": best_us(lambda: pin.aba(model, data, q, v, tau), 10 * n_single),
         "pin.rnea (rigid, C++)": best_us(lambda: pin.rnea(model, data, q, v, qdd), 10 * n_single),
@@ -345,7 +345,7 @@ def prediction_speed(quick: bool = False, name: str = "paper") -> dict:
     w_ref = np.array([system.junction_wrenches(Q[k], V[k], system.forward_dynamics(Q[k], V[k], T[k])) for k in range(200)])
     w_ne, _ = ne.predict(Q, V, T)
     _, w_c = predictor.predict_batch(Q, V, T)
-    single = per_call["urvm CouplingPredictor.predict (compiled ABA, added mass as inertia)"]
+    single = per_call["urvm predictor.predict (compiled ABA with added mass)"]
     best_batch = max(batch, key=lambda b: b["compiled_predict_per_s"])
     return {
         "system": name, "nv": system.nv, "per_call_us": per_call, "per_call_ratio_to_aba": {k: t / aba for k, t in per_call.items()},
@@ -409,17 +409,23 @@ def closed_loop_runs(quick: bool = False) -> list[dict]:
             rows.append({"run": c, "error": f"run_scenario unavailable: {err}"})
             continue
         try:
-            build_cpu["s"] = 0.0
-            t0, c0 = time.perf_counter(), time.process_time()
-            result, _ = run_scenario(scenario, c, duration=duration, make_controller=timed_factory)
-            cpu = time.process_time() - c0 - build_cpu["s"]
-            rows.append({"run": c, "duration_s": duration, "sim_wall_s": result.meta["wall_time_s"],
-                         "real_time_factor": result.meta["real_time_factor"], "run_cpu_s": cpu, "real_time_factor_cpu": duration / cpu,
-                         "controller_build_s": result.meta.get("controller_build_time_s"), "controller_build_cpu_s": build_cpu["s"],
-                         "total_wall_s": time.perf_counter() - t0})
+            best = None
+            for _ in range(1 if quick else 3):  # best of three: the figures of a shared machine
+                build_cpu["s"] = 0.0
+                t0, c0 = time.perf_counter(), time.process_time()
+                result, _ = run_scenario(scenario, c, duration=duration, make_controller=timed_factory)
+                cpu = time.process_time() - c0 - build_cpu["s"]
+                row = {"run": c, "duration_s": duration, "sim_wall_s": result.meta["wall_time_s"],
+                       "real_time_factor": result.meta["real_time_factor"], "run_cpu_s": cpu, "real_time_factor_cpu": duration / cpu,
+                       "controller_build_s": result.meta.get("controller_build_time_s"), "controller_build_cpu_s": build_cpu["s"],
+                       "total_wall_s": time.perf_counter() - t0}
+                if best is None or row["real_time_factor"] > best["real_time_factor"]:
+                    best = row
+            best["target_100x_met"] = best["real_time_factor"] >= 100.0
+            rows.append(best)
         except Exception as exc:
             rows.append({"run": c, "error": f"{type(exc).__name__}: {str(exc).splitlines()[0][:160]}"})
-    system = urvm.load_system("paper")
+    system = urvm.load_system("paper").warm_up()
     c0 = time.process_time()
     r = simulate(system, duration, dt=scenario.dt, controller=BodyPD(system, dt=scenario.control_dt), joint_torque=[40.0, 0.0, 0.0])
     cpu = time.process_time() - c0
@@ -438,12 +444,16 @@ def plant_growth(quick: bool = False) -> dict:
         Q, V, T = random_states(system, 1, seed=7)
         q, v, tau = Q[0], V[0], T[0]
         data = system.model.createData()
-        qdd = system.forward_dynamics(q, v, tau)
+        qdd = system.warm_up().forward_dynamics(q, v, tau)
+        reference = system.with_engine("reference")
         aba = best_us(lambda: pin.aba(system.model, data, q, v, tau), 10 * n)
         fd = best_us(lambda: system.forward_dynamics(q, v, tau), n)
+        fd_ref = best_us(lambda: reference.forward_dynamics(q, v, tau), n)
         jw = best_us(lambda: system.junction_wrenches(q, v, qdd), n) if system.arms else None
+        pred = best_us(lambda: system.predictor().predict(q, v, tau), n) if system.arms else None
         rows.append({"system": label, "nv": system.nv, "hydro_bodies": len(system._t.joints), "arms": len(system.arms),
-                     "aba_us": aba, "forward_dynamics_us": fd, "fd_ratio_to_aba": fd / aba, "junction_us": jw})
+                     "aba_us": aba, "forward_dynamics_us": fd, "fd_ratio_to_aba": fd / aba, "junction_us": jw,
+                     "reference_engine_forward_dynamics_us": fd_ref, "compiled_prediction_us": pred})
     nv = [r["nv"] for r in rows]
     return {"rows": rows, "fit_forward_dynamics_vs_nv": _fit(nv, [r["forward_dynamics_us"] for r in rows]),
             "fit_aba_vs_nv": _fit(nv, [r["aba_us"] for r in rows])}
@@ -500,7 +510,7 @@ def print_speed(s) -> None:
         print(f"   {k:58s} {t:9.2f} {s['per_call_ratio_to_aba'][k]:10.1f}")
     print(f"   {'batch':58s} {'us/state':>9s} {'per second':>12s}")
     for b in s["batch"]:
-        print(f"   {'urvm CouplingPredictor.predict_batch, N = ' + str(b['batch']):58s} {b['compiled_predict_us_per_state']:9.2f} {b['compiled_predict_per_s']:12,.0f}"
+        print(f"   {'urvm predictor.predict_batch, N = ' + str(b['batch']):58s} {b['compiled_predict_us_per_state']:9.2f} {b['compiled_predict_per_s']:12,.0f}"
               f"   {b['compiled_ratio_to_aba']:5.1f} x pin.aba")
         print(f"   {'numpy NE prediction, vectorized, N = ' + str(b['batch']):58s} {b['numpy_predict_us_per_state']:9.2f} {b['numpy_predict_per_s']:12,.0f}"
               f"   {b['predict_ratio_to_aba']:5.1f} x pin.aba")
@@ -527,11 +537,13 @@ def print_simulation(s) -> None:
                   f" {r['run_cpu_s']:6.2f} s CPU ({r['real_time_factor_cpu']:4.0f}x); controller built in {r['controller_build_cpu_s']:.2f} s CPU")
     g = s["plant_growth"]
     print("\n## cost of one plant evaluation as the system grows (CPU time, best of 7)")
-    print(f"   {'system':46s} {'nv':>3s} {'bodies':>6s} {'aba us':>7s} {'fd us':>7s} {'fd/aba':>6s} {'junction us':>11s}")
+    print(f"   {'system':46s} {'nv':>3s} {'bodies':>6s} {'aba us':>7s} {'fd us':>7s} {'fd/aba':>6s} {'junction us':>11s}"
+          f" {'prediction us':>13s} {'reference fd us':>15s}")
     for r in g["rows"]:
         jw = "-" if r["junction_us"] is None else f"{r['junction_us']:.1f}"
+        pr = "-" if r["compiled_prediction_us"] is None else f"{r['compiled_prediction_us']:.1f}"
         print(f"   {r['system']:46s} {r['nv']:3d} {r['hydro_bodies']:6d} {r['aba_us']:7.2f} {r['forward_dynamics_us']:7.1f} "
-              f"{r['fd_ratio_to_aba']:6.1f} {jw:>11s}")
+              f"{r['fd_ratio_to_aba']:6.1f} {jw:>11s} {pr:>13s} {r['reference_engine_forward_dynamics_us']:15.1f}")
     f = g["fit_forward_dynamics_vs_nv"]
     print(f"   fit: forward_dynamics = {f['intercept']:.1f} us + {f['slope']:.2f} us x nv (log-log exponent {f['loglog_exponent']:.2f});"
           f" pin.aba exponent {g['fit_aba_vs_nv']['loglog_exponent']:.2f}")

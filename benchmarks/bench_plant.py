@@ -35,16 +35,22 @@ def plant_eval(name="paper") -> dict:
     v = rng.normal(size=system.nv) * 0.3
     tau = rng.normal(size=system.nv) * 10
     data = system.model.createData()
+    reference = system.with_engine("reference")
+    system.warm_up()
     aba = best_us(lambda: pin.aba(system.model, data, q, v, tau))
     fd = best_us(lambda: system.forward_dynamics(q, v, tau))
+    fd_ref = best_us(lambda: reference.forward_dynamics(q, v, tau))
     qdd = system.forward_dynamics(q, v, tau)
     jw = best_us(lambda: system.junction_wrenches(q, v, qdd), number=1000)
+    jw_ref = best_us(lambda: reference.junction_wrenches(q, v, qdd), number=1000)
     return {"system": name, "nv": system.nv, "bodies_with_hydro": len(system._t.joints), "aba_us": aba, "forward_dynamics_us": fd,
-            "ratio_to_aba": fd / aba, "junction_us": jw}
+            "ratio_to_aba": fd / aba, "junction_us": jw, "reference_engine_forward_dynamics_us": fd_ref,
+            "reference_engine_junction_us": jw_ref, "speed_up_over_reference": fd_ref / fd,
+            "engines_max_abs_difference": float(np.abs(reference.forward_dynamics(q, v, tau) - qdd).max())}
 
 
 def open_loop_run(name="paper", duration=60.0, dt=0.05) -> dict:
-    system = urvm.load_system(name)
+    system = urvm.load_system(name).warm_up()
     t0 = time.perf_counter()
     r = simulate(system, duration, dt=dt, joint_torque=[40.0, 0.0, 0.0])
     wall = time.perf_counter() - t0
@@ -59,9 +65,12 @@ def open_loop_run(name="paper", duration=60.0, dt=0.05) -> dict:
 def main(argv=None) -> int:
     print(header())
     rows = [plant_eval(n) for n in ("paper", "workclass-oberon7", "bluerov2-alpha5")]
-    print(f"\n{'system':20s} {'nv':>3s} {'aba us':>8s} {'fd us':>8s} {'fd/aba':>7s} {'junction us':>12s}")
+    print(f"\n{'system':20s} {'nv':>3s} {'aba us':>8s} {'fd us':>8s} {'fd/aba':>7s} {'junction us':>12s}"
+          f" {'reference fd us':>16s} {'junction us':>12s} {'speed-up':>9s}")
     for r in rows:
-        print(f"{r['system']:20s} {r['nv']:3d} {r['aba_us']:8.2f} {r['forward_dynamics_us']:8.2f} {r['ratio_to_aba']:7.1f} {r['junction_us']:12.1f}")
+        print(f"{r['system']:20s} {r['nv']:3d} {r['aba_us']:8.2f} {r['forward_dynamics_us']:8.2f} {r['ratio_to_aba']:7.1f} {r['junction_us']:12.1f}"
+              f" {r['reference_engine_forward_dynamics_us']:16.1f} {r['reference_engine_junction_us']:12.1f} {r['speed_up_over_reference']:8.1f}x")
+    print("  (fd: forward dynamics with all hydrodynamics; reference: System.with_engine('reference'), the Jacobian path)")
     run = open_loop_run()
     print(f"\n60 s open-loop run of paper (pilot torque 40 N m), RKMK4 dt = {run['dt_s']} s: {run['wall_s']:.2f} s wall, "
           f"{run['real_time_factor']:.0f}x real time")

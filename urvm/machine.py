@@ -6,7 +6,7 @@ import os
 import platform
 from importlib import metadata
 
-_PACKAGES = ("pin", "numpy", "scipy", "control", "cvxpy", "clarabel", "meshcat", "dask")
+_PACKAGES = ("pin", "numpy", "numba", "scipy", "control", "cvxpy", "clarabel", "meshcat", "dask")
 
 
 def describe() -> dict:
