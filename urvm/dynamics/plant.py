@@ -199,6 +199,10 @@ class System:
         self._predictor = None
         self._fluid = None
         self._mounts = [np.array(model.frames[arm.mount_frame_id].placement.translation) for arm in system_model.arms]
+        # -[[I, 0], [-S(p), I]]: minus a wrench about B's origin, moved to the mount point p
+        self._to_mount = [-np.block([[np.eye(3), np.zeros((3, 3))], [-skew(p), np.eye(3)]]) for p in self._mounts]
+        arm_joints = {j for arm in system_model.arms for j in arm.joints}
+        self._arm_hydro_joints = [j for j in self._t.joints if j in arm_joints]
         self._fext = pin.StdVec_Force()
         for _ in range(model.njoints):
             self._fext.append(pin.Force.Zero())
@@ -473,19 +477,23 @@ class System:
             (the origin of the arm's root link).
         """
         model, data = self.model, self.data
-        forces, W_fixed = self._body_forces(q, v, qdd)
         fext = self._fext_vectors  # views of the external forces handed to RNEA, written in place
-        for j, f in forces.items():
-            fext[j][:] = f
+        fluid = self._compiled()
+        if fluid is not None:
+            F, W_fixed = fluid.hydro_forces(q, v, qdd)
+            for j in self._arm_hydro_joints:  # the arms' data.f depend on the arms' external forces only
+                fext[j][:] = F[j]
+        else:
+            forces, W_fixed = self._body_forces(q, v, qdd)
+            for j, f in forces.items():
+                fext[j][:] = f
         pin.rnea(model, data, q, v, qdd, self._fext)
         out = np.empty((len(self.arms), 6))
         for i, arm in enumerate(self.arms):
-            on_arm = W_fixed[i].copy()  # wrench the vehicle applies to the arm, body frame, about B's origin
+            on_arm = W_fixed[i]  # wrench the vehicle applies to the arm, body frame, about B's origin
             for k in arm.root_joints:
-                on_arm += data.liMi[k].act(data.f[k]).vector
-            f = -on_arm[:3]
-            out[i, :3] = f
-            out[i, 3:] = -on_arm[3:] - cross(self._mounts[i], f)
+                on_arm = on_arm + data.liMi[k].act(data.f[k]).vector
+            out[i] = self._to_mount[i] @ on_arm  # [f; m - p x f] with (f, m) = -on_arm
         return out
 
     def predictor(self):

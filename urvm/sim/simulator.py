@@ -23,7 +23,7 @@ from scipy.linalg.lapack import dgesv
 from urvm.actuators.thrusters import WrenchActuator
 from urvm.control.base import Controller, Measurement
 from urvm.errors import SimulationError
-from urvm.sim.result import Result, quat_to_euler_zyx
+from urvm.sim.result import Result, euler_zyx
 
 ARG1 = pin.ArgumentPosition.ARG1
 
@@ -113,7 +113,8 @@ class _Integrator:
 
 def measure(t, q, v, tau_joint) -> Measurement:
     """The exact measurement of a state."""
-    eta = np.concatenate([q[:3], quat_to_euler_zyx(q[3:7])])
+    px, py, pz, x, y, z, w = q[:7].tolist()
+    eta = np.array((px, py, pz) + euler_zyx(x, y, z, w))
     return Measurement(t=t, q=q, v=v, eta=eta, nu=v[:6], tau_joint=tau_joint)
 
 
@@ -246,7 +247,7 @@ def simulate(
                 w = np.asarray(controller.step(measure(t, q, v, hold["tau"])), dtype=float)
             else:
                 w = np.asarray(wrench_fn(t), dtype=float)
-            if w.shape != (6,) or not np.all(np.isfinite(w)):
+            if w.shape != (6,) or not (math.isfinite(w.sum()) or np.all(np.isfinite(w))):
                 raise SimulationError(f"the commanded wrench at t = {t:.4f} s is not six finite numbers: {w}", time=t)
             hold["wrench_cmd"] = w
             hold["command"] = actuator.command(w)
