@@ -39,7 +39,6 @@ prismatic (aligned, unaligned) joints below it; another joint type raises ``Mode
 
 from __future__ import annotations
 
-import os
 import sys
 from pathlib import Path
 
@@ -81,11 +80,12 @@ def _compile():
 
 
 def _cached(module) -> bool:
-    """Whether numba's cache holds this module's plant kernel (its default place or NUMBA_CACHE_DIR)."""
-    places = [Path(module.__file__).parent / "__pycache__"]
-    if os.environ.get("NUMBA_CACHE_DIR"):
-        places.append(Path(os.environ["NUMBA_CACHE_DIR"]))
-    return any(any(p.rglob("_aba_kernel.forward_dynamics-*.nbi")) for p in places if p.is_dir())
+    """Whether numba's cache (wherever numba put it: beside the source, or the user-wide cache
+    when the package folder is read-only) holds the plant's kernel."""
+    try:
+        return Path(module.forward_dynamics._cache._cache_file._index_path).is_file()
+    except AttributeError:  # another numba: say nothing rather than something wrong
+        return True
 
 
 class CouplingPredictor:
