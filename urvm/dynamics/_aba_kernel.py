@@ -9,7 +9,8 @@ The arrays of the compiled model (built by :class:`~urvm.dynamics.articulated.Co
 
 * ``topo (n+1, 4)`` int: parent, kind, idx_q, idx_v of joint i (row 0, the universe, unused);
 * ``axes (n+1, 3)``: joint axis in the joint frame; ``place (n+1, 12)``: placement R (row-major), p;
-* per slot s (slot i = the bodies on joint i, slot n+1+k = arm k's links welded to the vehicle):
+* per slot s (slot i = the bodies on joint i, slot n+1+k = arm k's links welded to the vehicle,
+  the last slot = the vehicle body alone, without those links):
   ``inertia``, ``added_mass``, ``damping`` (6, 6) each, ``buoyancy (4,)`` = [force along the
   world's z, centre of buoyancy];
 * quadratic / forward-speed damping elements sorted by slot, ``quad_ptr (n_slots+1)`` their

@@ -22,16 +22,21 @@ forward-speed damping on the velocity relative to the current, and buoyancy at t
 buoyancy (Fossen 2011, Eq. 10.1 body by body; the same force as the plant's). The articulated
 inertias are general symmetric 6 x 6 matrices, which the ABA's recursions never assumed rigid
 (Featherstone 2008, sec. 7.3): added mass enters exactly, not as a lagged force. The vehicle
-is the free-flyer root. Two modes:
+is the free-flyer root. Three modes:
 
 * forward dynamics: ``tau = [wrench_B; tau_joints]`` gives every acceleration;
-* hybrid: the vehicle's acceleration is given (a feedforward's aim), the arm joints get theirs
-  from their torques.
+* hybrid: the vehicle's acceleration is given, the arm joints get theirs from their torques;
+* feedforward: the vehicle's acceleration is that of the vehicle body alone under a wrench
+  (:meth:`CouplingPredictor.predict_feedforward`, the coupling feedforward's aim).
 
 A Newton-Euler backward pass then gives the force each joint transmits, and the junction wrench
 of every arm at its mount as the plant defines it (:meth:`urvm.dynamics.plant.System.junction_wrenches`):
 the arm's links welded to the vehicle are part of the arm. The results equal the plant's
 Pinocchio path to round-off (``tests/test_articulated.py``, 1e-9 relative).
+
+The same kernels give the plant's fluid share (``sum J^T M_A J`` and the hydrodynamic bias,
+:meth:`CouplingPredictor.fluid_terms`, with every rigid inertia set to zero) on top of
+Pinocchio's ``crba`` and ``nle``: the default engine of :class:`urvm.dynamics.plant.System`.
 
 Supported joints: the free-flyer root, and revolute (aligned, unaligned, unbounded) and
 prismatic (aligned, unaligned) joints below it; another joint type raises ``ModelError``.
