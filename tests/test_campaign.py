@@ -341,6 +341,30 @@ def test_a_failing_run_is_recorded_and_does_not_stop_the_campaign(cluster, tmp_p
 
 
 @pytest.mark.dask
+def test_a_run_past_its_time_budget_fails_and_the_others_finish(cluster, tmp_path):
+    # Two runs of the same 1 s case: with no budget it is done in well under a second of wall
+    # clock; a 60 s run under a 1e-3 s budget cannot be, so it is recorded as failed with how far
+    # it got, and the short one still completes.
+    from urvm.campaign.runner import run_campaign
+
+    lc, _ = cluster
+    camp = campaign_from_dict(small(controllers=["none"], samples=1, vary={}, overrides=[], run_timeout_s=1e-3,
+                                    grid={"duration": [60.0, 1e-3]}))
+    assert camp.run_timeout_s == 1e-3
+    df = run_campaign(camp, tmp_path, scheduler=lc.scheduler_address, report=False)
+    assert list(df["status"]) == ["failed", "ok"], df["error"].tolist()
+    assert "time budget of 0.001 s" in df["error"].iloc[0] and "of 60 s simulated" in df["error"].iloc[0]
+
+
+def test_run_timeout_is_checked_and_settable():
+    assert load_campaign("tiny", ["run_timeout_s=30"]).run_timeout_s == 30.0
+    assert load_campaign("tiny").run_timeout_s is None
+    for bad in (-1, 0, "soon"):
+        with pytest.raises(ScenarioError, match="run_timeout_s"):
+            campaign_from_dict(small(run_timeout_s=bad))
+
+
+@pytest.mark.dask
 def test_shipped_robustness_campaign_runs_shortened_through_the_command_line(cluster, tmp_path, capsys):
     from urvm.campaign.runner import read_results
     from urvm.cli import main

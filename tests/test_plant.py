@@ -192,3 +192,19 @@ def test_junction_wrench_closes_the_vehicle_newton_euler_balance(box_arm_system)
         W_origin = np.concatenate([W[:3], W[3:] + np.cross(p_mount, W[:3])])
         nu_dot = _fossen_vehicle_acceleration(q, v[:6], tau[:6] + W_origin, **params)
         np.testing.assert_allclose(nu_dot, qdd[:6], atol=1e-8)
+
+
+def test_a_run_past_its_time_budget_stops_with_a_named_error():
+    # 1e-6 s of wall clock cannot hold one RKMK4 step (about 0.1 ms): the run stops at the first
+    # check and says where it was; a budget that is no number of seconds is refused.
+    import urvm
+    from urvm.errors import SimulationError
+    from urvm.sim.simulator import simulate
+
+    system = urvm.load_system("paper")
+    with pytest.raises(SimulationError, match=r"time budget of 1e-06 s .* at t = 0\.0200 s of 5 s simulated") as err:
+        simulate(system, 5.0, dt=0.02, joint_torque=[40.0, 0.0, 0.0], timeout_s=1e-6)
+    assert err.value.time == pytest.approx(0.02)
+    assert simulate(system, 0.1, dt=0.02, timeout_s=60.0).t[-1] == pytest.approx(0.1)
+    with pytest.raises(SimulationError, match="timeout_s must be a positive"):
+        simulate(system, 0.1, timeout_s=0.0)

@@ -186,8 +186,13 @@ def _worker_name() -> str:
         return f"{platform.node()}:{os.getpid()}"
 
 
-def _execute_run(run_id: str, scenario: Scenario, controller: str, make_controller, prepared: _Prepared | None) -> dict:
-    """Run task: simulate one run and return its row fragment (status, metrics, timings)."""
+def _execute_run(run_id: str, scenario: Scenario, controller: str, make_controller, prepared: _Prepared | None,
+                 timeout_s: float | None = None) -> dict:
+    """Run task: simulate one run and return its row fragment (status, metrics, timings).
+
+    ``timeout_s`` bounds the simulation's wall clock (the campaign's ``run_timeout_s``): a run
+    past it is recorded as failed, with how far it got, and the campaign goes on.
+    """
     row = {"run_id": run_id, "worker": _worker_name(), "design_key": None if prepared is None else prepared.key,
            "design_s": None if prepared is None else prepared.build_s}
     found = list(prepared.warnings) if prepared is not None else []
@@ -205,7 +210,7 @@ def _execute_run(run_id: str, scenario: Scenario, controller: str, make_controll
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
-            result, metrics = run_scenario(scenario, controller, make_controller=factory)
+            result, metrics = run_scenario(scenario, controller, make_controller=factory, timeout_s=timeout_s)
         except Exception as exc:  # noqa: BLE001 - a failed run is recorded, the campaign goes on
             row.update(status="failed", error=_error_text(exc), wall_s=time.perf_counter() - t0)
         else:
@@ -494,7 +499,7 @@ def _compute(campaign, todo, out, fragments, workers, scheduler, progress, make_
         for run in todo:
             dep = designs.get(keys[run.run_id])
             fut = client.submit(_execute_run, run.run_id, run.scenario, run.controller, make_controller, dep,
-                                key=f"urvm-run-{run.run_id}-{session}", retries=2, pure=False)
+                                campaign.run_timeout_s, key=f"urvm-run-{run.run_id}-{session}", retries=2, pure=False)
             futures[fut.key] = run
             pending.append(fut)
         done = failed = lost = 0

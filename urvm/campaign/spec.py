@@ -177,6 +177,7 @@ class Campaign:
     vary: tuple[Variation, ...] = ()  # sampled fields
     grid: tuple[GridAxis, ...] = ()  # gridded fields (full factorial, crossed with the samples)
     worst_cases: int = 5  # 1, how many worst runs per controller the report lists
+    run_timeout_s: float | None = None  # s of wall clock a run's simulation may take (None: no limit); past it the run fails
     source: str | None = None  # the file the campaign was read from (set by load_campaign)
 
     def __post_init__(self):
@@ -186,6 +187,8 @@ class Campaign:
             raise ScenarioError(f"seed must be a non-negative integer, got {self.seed}")
         if self.worst_cases < 0:
             raise ScenarioError(f"worst_cases must be >= 0, got {self.worst_cases}")
+        if self.run_timeout_s is not None and not (math.isfinite(self.run_timeout_s) and self.run_timeout_s > 0):
+            raise ScenarioError(f"run_timeout_s must be a positive number of seconds or null, got {self.run_timeout_s}")
         for name in self.controllers:
             parse_controller_name(name)
         if len(set(self.controllers)) != len(self.controllers):
@@ -437,6 +440,9 @@ def campaign_from_dict(data: dict, *, source=None) -> Campaign:
     for name in ("samples", "seed", "worst_cases"):
         if name in data:
             kw[name] = _number(data[name], name, integer=True)
+    if "run_timeout_s" in data:
+        value = _number(data["run_timeout_s"], "run_timeout_s", optional=True)
+        kw["run_timeout_s"] = None if value is None else float(value)
     vary = data.get("vary") or {}
     if isinstance(vary, dict):
         kw["vary"] = tuple(_variation(k, v, f"vary.{k}") for k, v in vary.items())
@@ -491,6 +497,7 @@ def campaign_to_dict(campaign: Campaign) -> dict:
                  for v in campaign.vary},
         "grid": {g.key: list(g.values) for g in campaign.grid},
         "worst_cases": campaign.worst_cases,
+        "run_timeout_s": campaign.run_timeout_s,
     }
 
 
@@ -518,7 +525,7 @@ def _resolve(name_or_path) -> Path:
 
 
 #: Campaign fields a ``key=value`` given to :func:`load_campaign` may set (the rest go to the base scenario).
-CAMPAIGN_SET_KEYS = ("samples", "seed", "controllers", "worst_cases", "scenario", "name", "description")
+CAMPAIGN_SET_KEYS = ("samples", "seed", "controllers", "worst_cases", "run_timeout_s", "scenario", "name", "description")
 
 
 def split_overrides(overrides) -> tuple[dict, list[str]]:

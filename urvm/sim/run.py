@@ -332,7 +332,8 @@ def _num(x):
 
 # ------------------------------------------------------------------------------ run
 def run_scenario(scenario: Scenario, controller_name: str, *, out_dir=None, progress: Progress | None = None,
-                 make_controller=None, duration: float | None = None) -> tuple[Result, dict]:
+                 make_controller=None, duration: float | None = None,
+                 timeout_s: float | None = None) -> tuple[Result, dict]:
     """Simulate ``scenario`` with one controller and compute its metrics.
 
     Parameters
@@ -351,6 +352,9 @@ def run_scenario(scenario: Scenario, controller_name: str, *, out_dir=None, prog
         A controller factory with the registry's signature (default: the registry).
     duration : float, optional
         Simulated time instead of ``scenario.duration``, s.
+    timeout_s : float, optional
+        Wall-clock budget of the simulation, s (:func:`urvm.sim.simulator.simulate`); the
+        controller's design is not counted.
 
     Returns
     -------
@@ -404,6 +408,7 @@ def run_scenario(scenario: Scenario, controller_name: str, *, out_dir=None, prog
         record_every=scenario.record_every,
         progress=sim_progress,
         meta=meta,
+        timeout_s=timeout_s,
     )
     metrics = run_metrics(result)
     if out_dir is not None:

@@ -135,6 +135,7 @@ def simulate(
     progress: Callable[[float, float], None] | None = None,
     callback: Callable[[float, np.ndarray, np.ndarray], None] | None = None,
     meta: dict | None = None,
+    timeout_s: float | None = None,
 ) -> Result:
     """Simulate the system for ``duration`` seconds.
 
@@ -169,9 +170,15 @@ def simulate(
         Called about a hundred times during the run.
     callback : callable ``(t, q, v)``, optional
         Called at every recorded step (e.g. a live viewer).
+    timeout_s : float, optional
+        Wall-clock budget of the run, s: past it the run stops with a :class:`SimulationError`
+        that says how far it got (a campaign then records the run as failed and goes on).
+        Checked every step; a single step that never returns is not interrupted.
     """
     if duration <= 0 or dt <= 0:
         raise SimulationError(f"duration and dt must be positive (got {duration}, {dt})")
+    if timeout_s is not None and not timeout_s > 0:
+        raise SimulationError(f"timeout_s must be a positive number of seconds, got {timeout_s}")
     nv, nj = system.nv, system.n_joints
     actuator = actuator if actuator is not None else WrenchActuator()
     tau_fn = _as_function(joint_torque, nj, "joint_torque")
@@ -233,6 +240,7 @@ def simulate(
     if hasattr(system, "warm_up"):
         system.warm_up()  # compiled kernels loaded (or compiled) before the clock starts
     wall0 = time.perf_counter()
+    deadline = math.inf if timeout_s is None else wall0 + timeout_s
     progress_every = max(1, n_steps // 100)
     i_rec = 0
     for k in range(n_steps + 1):
@@ -259,6 +267,10 @@ def simulate(
         q, v, x = integrator.step(q, v, x, dt, t, start["a"])
         start["a"] = None
         _check_state(t + dt, q, v, nj)
+        if time.perf_counter() > deadline:
+            raise SimulationError(
+                f"the run exceeded its time budget of {timeout_s:g} s of wall clock at t = {t + dt:.4f} s "
+                f"of {duration:g} s simulated", time=t + dt, state=(q, v))
         if progress is not None and k % progress_every == 0:
             progress(t, duration)
     wall = time.perf_counter() - wall0
