@@ -292,3 +292,33 @@ def test_live_view_in_chromium(tmp_path):
     urls = [e["params"]["request"]["url"] for e in browser.drain_events()
             if e.get("method") == "Network.requestWillBeSent"]
     assert all(u.startswith(("http://127.0.0.1:", "data:", "about:")) for u in urls), urls
+
+
+def test_a_ghost_is_drawn_translucent_in_chromium(chromium, tmp_path):
+    """The ghost's clones exist in the three.js scene with their own translucent material, and
+    the vehicle's own bodies keep theirs (the material was copied, not shared)."""
+    from urvm.viz import record_replay
+    from urvm.viz.meshcat_scene import UvmsScene
+
+    system = make_test_system()
+    result = synthetic_result(system, duration=4.0)
+    ghost_q = result.q.copy()
+    ghost_q[:, 0] += 1.0
+    info = record_replay(system, result, tmp_path / "ghost.html", fps=10, ghost=(result.t, ghost_q))
+    chromium.open_page(info.path.resolve().as_uri() + "#t=1.0")
+    chromium.wait_for("window.urvmReplay !== undefined && window.urvmReplay.ready === true")
+    body = UvmsScene(system).bodies[0].path
+    ghost = body.replace("/meshcat/urvm/bodies/", "/meshcat/urvm/ghost/")
+
+    def material(path):
+        parts = json.dumps([p for p in (path + "/scaled/shape").split("/") if p] + ["<object>"])
+        return chromium.evaluate(
+            f"(function () {{ var o = window.viewer.scene_tree.find({parts}).object, m = null;"
+            " o.traverse(function (x) { if (x.material && !m) { m = x.material; } });"
+            " return [m.transparent, m.opacity, m.color.getHex()]; })()")
+
+    assert material(ghost) == [True, pytest.approx(0.35), 0x30C0FF]
+    own = material(body)
+    assert own[2] != 0x30C0FF
+    exceptions = [e["params"] for e in chromium.drain_events() if e.get("method") == "Runtime.exceptionThrown"]
+    assert exceptions == []

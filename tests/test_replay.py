@@ -304,6 +304,37 @@ def test_replay_commands_decode(uvms, run10, tmp_path):
     assert data["info"]["scales"]["junction_force"] > 0
 
 
+def test_ghost_draws_a_second_configuration_series(uvms, run10, tmp_path):
+    """A ghost (e.g. a measured pose): a translucent clone of every body, animated along its own
+    configurations. Reference: Pinocchio's geometry placements of the ghost's q at the key frames."""
+    import base64
+    import json
+
+    ghost_q = run10.q.copy()
+    ghost_q[:, 0] += 0.5  # 0.5 m north of the simulated vehicle
+    ghost_q[:, 7:] *= -1.0  # the arms mirrored
+    info = record_replay(uvms, run10, tmp_path / "g.html", fps=10, ghost=(run10.t, ghost_q), ghost_label="measured pose")
+    page = info.path.read_text(encoding="utf-8")
+    data = json.loads(re.search(r'<script id="urvm-data" type="application/json">(.*?)</script>', page, re.S).group(1))
+    scene = UvmsScene(uvms)
+    clones = {c["clone"][1]: c for c in data["commands"] if isinstance(c, dict) and "ghost" in c}
+    ghost_paths = {b.path.replace("/meshcat/urvm/bodies/", "/meshcat/urvm/ghost/") for b in scene.bodies}
+    assert set(clones) == {p + "/scaled/shape" for p in ghost_paths}
+    assert all(0 < c["ghost"]["opacity"] < 1 for c in clones.values())
+    assert ["#30c0ff", "measured pose", ""] in data["info"]["legend"]
+    clips = {c["path"]: c["tracks"] for c in data["animation"]["clips"]}
+    data_, gdata = uvms.model.createData(), pin.GeometryData(uvms.visual_model)
+    for b in scene.bodies[:3]:
+        tr = {t["name"]: t for t in clips[b.path.replace("/meshcat/urvm/bodies/", "/meshcat/urvm/ghost/")]}
+        pos = np.frombuffer(base64.b64decode(tr[".position"]["values"]), "<f4").reshape(-1, 3)
+        for k, q in enumerate(ghost_q[::10]):
+            pin.forwardKinematics(uvms.model, data_, q)
+            pin.updateGeometryPlacements(uvms.model, data_, uvms.visual_model, gdata)
+            np.testing.assert_allclose(pos[k], gdata.oMg[b.index].translation, atol=1e-5)
+    with pytest.raises(ValueError, match="ghost's q has shape"):
+        record_replay(uvms, run10, tmp_path / "bad.html", ghost=(run10.t, ghost_q[:, :5]))
+
+
 def test_replay_60s_size(uvms, tmp_path):
     """60 s at 30 frames/s with every arrow stays under 5 MB (11 and 13 bodies)."""
     run = synthetic_result(uvms, duration=60.0, dt=0.01)

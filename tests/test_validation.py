@@ -206,7 +206,27 @@ def test_run_validation_one_short_trial_writes_its_files(dataset, tmp_path):
     except ImportError:
         assert entry.get("replay") is None
     else:
-        assert (tmp_path / entry["replay"]).is_file()
+        page = (tmp_path / entry["replay"]).read_text()
+        assert '"ghost":' in page and "measured pose (motion capture)" in page
+
+
+def test_the_replay_ghost_is_the_measured_pose(dataset):
+    # measured_configurations: mocap position and attitude at the mocap samples in the window,
+    # the simulation's joints interpolated there, on the result's time base (0 = t0).
+    trial = hv.load_trial("traj_alt_011-1", dataset)
+    t0, t1 = hv.trial_window(trial)
+    t1 = t0 + 2.0
+    system = hv.trial_system(hv.PROTOCOL)
+    pred = hv.predict_trial(trial, system, hv.PROTOCOL, window=(t0, t1))
+    t, q = hv.measured_configurations(trial.mocap, pred.result, t0, t1)
+    m = trial.mocap
+    sel = (m.t >= t0) & (m.t <= t1)
+    np.testing.assert_allclose(t, m.t[sel] - t0)
+    np.testing.assert_allclose(q[:, :3], m.p_N[sel])
+    np.testing.assert_allclose(np.linalg.norm(q[:, 3:7], axis=1), 1.0, atol=1e-12)
+    for j in range(7, q.shape[1]):
+        np.testing.assert_allclose(q[:, j], np.interp(t, pred.result.t, pred.result.q[:, j]))
+    assert hv.measured_configurations(trial.mocap, pred.result, t1 + 100.0, t1 + 101.0) is None
 
 
 def test_parallel_run_equals_serial(dataset):

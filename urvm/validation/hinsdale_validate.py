@@ -674,7 +674,8 @@ def _run_trial(root, name, variant, out_dir, figure, replay, max_duration):
                 study_score=study_score)
             entry["figure"] = str(path.relative_to(out_dir))
         if out_dir is not None and replay and pred.result is not None:
-            entry["replay"] = _replay(system, pred.result, Path(out_dir) / "replays" / f"{name}.html", out_dir)
+            entry["replay"] = _replay(system, pred.result, Path(out_dir) / "replays" / f"{name}.html", out_dir,
+                                      ghost=measured_configurations(m, pred.result, t0, t1))
     except UrvmError as exc:  # a failed simulation counts as a failure (protocol step 5)
         entry["error"] = str(exc)
         entry.setdefault("roll_deg", None)
@@ -717,13 +718,34 @@ def _response_ratio(entries):
     return out
 
 
-def _replay(system, result, path, out_dir):
-    """A meshcat replay, if urvm.viz.replay is installed; None (skipped) otherwise."""
+def measured_configurations(mocap, result, t0, t1):
+    """The measured vehicle pose as configurations of the simulated system, for a replay's ghost.
+
+    At the motion-capture samples inside ``[t0, t1]``: position and attitude measured, arm joints
+    those of the simulation (prescribed from the logged joints, so the same), on the result's
+    time base (0 = ``t0``). Returns ``(t, q)``, or None when no sample lies in the window.
+    """
+    sel = (mocap.t >= t0) & (mocap.t <= t1)
+    if not sel.any():
+        return None
+    t = mocap.t[sel] - t0
+    q = np.empty((t.size, result.q.shape[1]))
+    q[:, :3] = mocap.p_N[sel]
+    quat = mocap.quat_NB[sel]
+    q[:, 3:7] = quat / np.linalg.norm(quat, axis=1)[:, None]
+    for j in range(7, q.shape[1]):
+        q[:, j] = np.interp(t, result.t, result.q[:, j])
+    return t, q
+
+
+def _replay(system, result, path, out_dir, ghost=None):
+    """A meshcat replay with the measured pose as a translucent ghost, if urvm.viz.replay is
+    installed; None (skipped) otherwise."""
     try:
         from urvm.viz.replay import record_replay
     except ImportError:
         return None
-    info = record_replay(system, result, path)
+    info = record_replay(system, result, path, ghost=ghost, ghost_label="measured pose (motion capture)")
     return str(Path(getattr(info, "path", path)).relative_to(out_dir))
 
 

@@ -35,7 +35,7 @@ import math
 import os
 import re
 import warnings
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path as FsPath
 
 import numpy as np
@@ -298,12 +298,13 @@ class CloneObject:
     original command instead (:attr:`fallback`).
     """
 
-    __slots__ = ("source", "path", "fallback")
+    __slots__ = ("source", "path", "fallback", "ghost")
 
-    def __init__(self, source: str, path: str, fallback):
+    def __init__(self, source: str, path: str, fallback, ghost: dict | None = None):
         self.source = source
         self.path = path
         self.fallback = fallback
+        self.ghost = ghost  # {"color": int, "opacity": float}: the copy gets that translucent material
 
 
 def _P(path: str) -> Path:
@@ -397,6 +398,8 @@ class _Body:
     path: str  # node whose pose is animated
     index: int  # index in the visual model
     fallback: bool  # drawn as a stand-in
+    shape_T: np.ndarray = field(default_factory=lambda: np.eye(4))  # transform of path/scaled/shape
+    scale: np.ndarray = field(default_factory=lambda: np.ones(3))  # mesh scale (path/scaled)
 
 
 # ----------------------------------------------------------------------------------------
@@ -581,9 +584,10 @@ class UvmsScene:
             prim = _primitive(go.geometry)
             mesh = None if prim is not None else _mesh_file(go)
             problem = None  # why the geometry is drawn as a stand-in
+            shape_T = np.eye(4)
             if prim is not None:
-                g, T = prim
-                cmds += [_set_object(shape, g, mat), _set_transform(shape, T)]
+                g, shape_T = prim
+                cmds += [_set_object(shape, g, mat), _set_transform(shape, shape_T)]
             elif mesh is not None and self.options.meshes and os.path.isfile(mesh):
                 try:
                     cmd = self._mesh_command(go, mesh, shape, mat)
@@ -611,12 +615,13 @@ class UvmsScene:
                     fmat = mg.MeshLambertMaterial(color=COLORS["fallback"], opacity=0.6,
                                                   transparent=True)
                     self.fallbacks.append(go.name)
+                shape_T = T
                 cmds += [_set_object(shape, g, fmat), _set_transform(shape, T)]
             fallback = problem is not None
             scale = np.asarray(go.meshScale, dtype=float)
             cmds.append(_set_transform(path + "/scaled", _compose(scale=scale)))
             self._body_cmds += cmds
-            self.bodies.append(_Body(go.name, path, i, fallback))
+            self.bodies.append(_Body(go.name, path, i, fallback, np.asarray(shape_T, dtype=float), scale))
 
     @staticmethod
     def _mesh_command(go, mesh, shape_path, mat):
@@ -821,6 +826,37 @@ class UvmsScene:
                 for path, p in props.items()]
 
     # -- legend --------------------------------------------------------------------------
+
+    # -- ghost ---------------------------------------------------------------------------
+
+    GHOST = f"{ROOT}/ghost"
+
+    def ghost_commands(self, color: int = 0x30C0FF, opacity: float = 0.35) -> list:
+        """A translucent copy of every body below :attr:`GHOST`, to show a second configuration
+        series (e.g. a measured pose beside the simulated one). Replay only: the copies are
+        :class:`CloneObject` pseudo-commands of the bodies drawn by :meth:`setup_commands`."""
+        style = {"color": int(color), "opacity": float(opacity)}
+        cmds = []
+        for b in self.bodies:
+            path = b.path.replace(f"{ROOT}/bodies/", f"{self.GHOST}/", 1)
+            cmds.append(CloneObject(b.path + "/scaled/shape", path + "/scaled/shape", None, ghost=style))
+            cmds.append(_set_transform(path + "/scaled/shape", b.shape_T))
+            cmds.append(_set_transform(path + "/scaled", _compose(scale=b.scale)))
+        return cmds
+
+    def ghost_props(self, q) -> dict:
+        """Pose of every ghost body for configuration ``q`` (as :meth:`node_props` does for the bodies)."""
+        props: dict[str, dict] = {}
+        if self.vdata is None:
+            return props
+        q = np.asarray(q, dtype=float)
+        pin.forwardKinematics(self.model, self.data, q)
+        pin.updateGeometryPlacements(self.model, self.data, self.visual_model, self.vdata)
+        for b in self.bodies:
+            M = self.vdata.oMg[b.index]
+            props[b.path.replace(f"{ROOT}/bodies/", f"{self.GHOST}/", 1)] = {
+                "position": M.translation.copy(), "quaternion": pin.Quaternion(M.rotation).coeffs().copy()}
+        return props
 
     def legend(self, scales: Scales) -> list[tuple[str, str, str]]:
         """(css colour, label, scale text) for each drawn arrow family and line."""

@@ -149,22 +149,7 @@ def resample_result(model, result, fps):
     tk = t0 + np.arange(k + 1) / fps
     if t1 - tk[-1] > 1e-6:
         tk = np.append(tk, t1)
-    if n == 1:
-        idx = np.zeros(tk.size, dtype=int)
-        alpha = np.zeros(tk.size)
-    else:
-        idx = np.clip(np.searchsorted(t, tk, side="right") - 1, 0, n - 2)
-        dt = t[idx + 1] - t[idx]
-        alpha = np.where(dt > 0, (tk - t[idx]) / np.where(dt > 0, dt, 1.0), 0.0)
-        alpha = np.clip(alpha, 0.0, 1.0)
-    qk = np.empty((tk.size, model.nq))
-    for j, (i, a) in enumerate(zip(idx, alpha)):
-        if a <= 0.0 or n == 1:
-            qk[j] = q[i]
-        elif a >= 1.0:
-            qk[j] = q[i + 1]
-        else:
-            qk[j] = pin.interpolate(model, q[i], q[i + 1], float(a))
+    qk, idx, alpha = _interpolate_q(model, t, q, tk)
 
     def lerp(a):
         if a is None:
@@ -182,6 +167,47 @@ def resample_result(model, result, fps):
         "thrust": lerp(_col(result, "thrust", n)),
         "junction_wrenches": lerp(_col(result, "junction_wrenches", n, 6)),
     }
+
+
+def _interpolate_q(model, t, q, tk):
+    """Configurations ``q`` (N, nq) at times ``t`` interpolated on the manifold at ``tk`` (held
+    outside ``[t[0], t[-1]]``); also the sample index and fraction of each instant."""
+    n = t.size
+    if n == 1:
+        idx = np.zeros(tk.size, dtype=int)
+        alpha = np.zeros(tk.size)
+    else:
+        idx = np.clip(np.searchsorted(t, tk, side="right") - 1, 0, n - 2)
+        dt = t[idx + 1] - t[idx]
+        alpha = np.where(dt > 0, (tk - t[idx]) / np.where(dt > 0, dt, 1.0), 0.0)
+        alpha = np.clip(alpha, 0.0, 1.0)
+    qk = np.empty((tk.size, model.nq))
+    for j, (i, a) in enumerate(zip(idx, alpha)):
+        if a <= 0.0 or n == 1:
+            qk[j] = q[i]
+        elif a >= 1.0:
+            qk[j] = q[i + 1]
+        else:
+            qk[j] = pin.interpolate(model, q[i], q[i + 1], float(a))
+    return qk, idx, alpha
+
+
+def _ghost_series(model, ghost):
+    """``(t, q)`` of a ghost given as an object with ``t`` and ``q`` or a ``(t, q)`` pair, checked."""
+    t, q = (ghost.t, ghost.q) if hasattr(ghost, "q") else ghost
+    t = np.asarray(t, dtype=float).reshape(-1)
+    q = np.asarray(q, dtype=float)
+    if t.size == 0 or q.shape != (t.size, model.nq):
+        raise ValueError(f"the ghost's q has shape {q.shape}; expected ({t.size}, {model.nq}) for this system")
+    if t.size > 1 and np.any(np.diff(t) < 0):
+        raise ValueError("the ghost's t must be non-decreasing")
+    if not np.all(np.isfinite(q)):
+        raise ValueError("the ghost's q has values that are not finite")
+    return t, q
+
+
+#: Colour and opacity of a ghost (:func:`record_replay`'s ``ghost``).
+GHOST_COLOR, GHOST_OPACITY = 0x30C0FF, 0.35
 
 
 def _pack(cmd) -> str:
@@ -204,7 +230,8 @@ def _continuous_quaternions(Q: np.ndarray) -> np.ndarray:
 
 def record_replay(system, result, path, *, fps=30.0, meshes=True, actuation="auto",
                   junctions=True, trail=True, body_axes=True, scales=None,
-                  arrow_length=None, floor_depth=None, autoplay=True, title=None):
+                  arrow_length=None, floor_depth=None, autoplay=True, title=None,
+                  ghost=None, ghost_label="ghost"):
     """Write a self-contained HTML replay of a simulation result.
 
     Parameters
@@ -244,6 +271,13 @@ def record_replay(system, result, path, *, fps=30.0, meshes=True, actuation="aut
         Start playing when the page opens.
     title : str, optional
         Page title (default: ``"urvm replay: <system name>"``).
+    ghost : object with ``t``, ``q`` or a ``(t, q)`` pair, optional
+        A second configuration series of the same system, drawn as a translucent copy of
+        every body (e.g. the measured pose of a validation trial beside the prediction): s on
+        the result's time base, and (M, nq). Interpolated on the manifold at the replay's key
+        frames, held before its first and after its last sample.
+    ghost_label : str
+        The ghost's line in the legend.
 
     Returns
     -------
@@ -298,6 +332,11 @@ def record_replay(system, result, path, *, fps=30.0, meshes=True, actuation="aut
         thrust=_col(result, "thrust", n) if draw_thr else None,
         junction_wrenches=_col(result, "junction_wrenches", n, 6) if has_junction else None)
 
+    ghost_q = None
+    if ghost is not None:
+        tg, qg = _ghost_series(model, ghost)
+        ghost_q = _interpolate_q(model, tg, qg, tk)[0]
+
     # Node properties at every frame.
     frames = []
     for j in range(tk.size):
@@ -307,6 +346,8 @@ def record_replay(system, result, path, *, fps=30.0, meshes=True, actuation="aut
             thrust=rs["thrust"][j] if draw_thr else None,
             junction_wrenches=rs["junction_wrenches"][j] if has_junction else None,
             scales=sc))
+        if ghost_q is not None:
+            frames[-1].update(scene.ghost_props(ghost_q[j]))
 
     # Static scene.
     zf = floor_depth
@@ -316,6 +357,8 @@ def record_replay(system, result, path, *, fps=30.0, meshes=True, actuation="aut
     cmds = scene.setup_commands(floor_depth=zf, floor_center_N=p_path[0],
                                 floor_half_extent=max(10.0, 5.0 * scene.size,
                                                       xy_span + 3.0 * scene.size))
+    if ghost_q is not None:
+        cmds += scene.ghost_commands(GHOST_COLOR, GHOST_OPACITY)
     cmds += scene.transform_commands(frames[0])
 
     # Tracks.
@@ -364,7 +407,7 @@ def record_replay(system, result, path, *, fps=30.0, meshes=True, actuation="aut
         "anchor_N": list(anchor),
         "floor_depth": float(zf),
         "scales": sc.as_dict(),
-        "legend": scene.legend(sc),
+        "legend": scene.legend(sc) + ([(f"#{GHOST_COLOR:06x}", str(ghost_label), "")] if ghost_q is not None else []),
         "autoplay": bool(autoplay),
         "fallbacks": list(scene.fallbacks),
     }
@@ -416,7 +459,19 @@ _LOADER_JS = r"""
       viewer.handle_command_bytearray(bytes(c));
     } else if (c.clone) {
       var src = viewer.scene_tree.find(split(c.clone[0]).concat(["<object>"])).object;
-      viewer.set_object(split(c.clone[1]), src.clone());
+      var copy = src.clone();
+      if (c.ghost) {  // a translucent copy with its own material
+        copy.traverse(function (o) {
+          if (o.material) {
+            o.material = o.material.clone();
+            o.material.transparent = true;
+            o.material.opacity = c.ghost.opacity;
+            o.material.depthWrite = false;
+            if (o.material.color) { o.material.color.setHex(c.ghost.color); }
+          }
+        });
+      }
+      viewer.set_object(split(c.clone[1]), copy);
     }
   });
   function f32(b64) { var u = bytes(b64); return new Float32Array(u.buffer, 0, u.length >> 2); }
@@ -514,7 +569,7 @@ def replay_html(commands, animation, info, *, title="urvm replay") -> str:
     packed = []
     for c in commands:
         if isinstance(c, CloneObject):
-            packed.append({"clone": [c.source, c.path]})
+            packed.append({"clone": [c.source, c.path], **({"ghost": c.ghost} if c.ghost else {})})
         else:
             packed.append(_pack(c))
     data = json.dumps({"info": info, "commands": packed, "animation": animation},
