@@ -43,6 +43,10 @@ def test_open_loop_simulate_writes_a_result_and_a_replay(tmp_path):
     again = tmp_path / "again.html"
     urvm_cmd("replay", str(tmp_path / "run.npz"), "-o", str(again))
     assert again.stat().st_size > 100_000
+    # Another run of the same system as a ghost (here the same run: the command's plumbing).
+    both = tmp_path / "both.html"
+    urvm_cmd("replay", str(tmp_path / "run.npz"), "--ghost", str(tmp_path / "run.npz"), "-o", str(both))
+    assert '"ghost":' in both.read_text() and "ghost: run.npz" in both.read_text()
 
 
 def test_reproduce_shortened_through_the_cli(tmp_path):

@@ -161,19 +161,27 @@ def _live_viewer(system):
     return viewer
 
 
-def _write_replay(result, path) -> None:
+def _write_replay(result, path, ghost=None, ghost_label="ghost") -> None:
     from urvm.system import system_from_spec
     from urvm.viz.replay import record_replay
 
     system = system_from_spec(result.meta["system"])
-    record_replay(system, result, path)
+    record_replay(system, result, path, ghost=ghost, ghost_label=ghost_label)
     print(f"replay written to {path}", file=sys.stderr)
 
 
 def cmd_replay(args) -> int:
     from urvm.sim.result import Result
 
-    _write_replay(Result.load(args.result), args.output)
+    result = Result.load(args.result)
+    ghost = label = None
+    if args.ghost:
+        ghost = Result.load(args.ghost)
+        if ghost.q.shape[1] != result.q.shape[1]:
+            raise UrvmError(f"{args.ghost}: its system has nq = {ghost.q.shape[1]}, the replayed one {result.q.shape[1]}: "
+                            "a ghost must be a run of the same system")
+        label = f"ghost: {Path(args.ghost).name}" + (f" ({ghost.meta.get('run')})" if ghost.meta.get("run") else "")
+    _write_replay(result, args.output, ghost, label or "ghost")
     return 0
 
 
@@ -325,6 +333,7 @@ def build_parser() -> argparse.ArgumentParser:
     rp = sub.add_parser("replay", help="turn a saved result into a self-contained HTML replay")
     rp.add_argument("result", help="a result file (.npz)")
     rp.add_argument("-o", "--output", default="replay.html")
+    rp.add_argument("--ghost", metavar="RESULT", help="another run of the same system (.npz), drawn as a translucent ghost")
     rp.set_defaults(func=cmd_replay)
     return p
 
