@@ -195,3 +195,31 @@ def test_step_is_reproducible_and_stateless():
     a = ctrl.step(m)
     ctrl.reset()
     np.testing.assert_array_equal(ctrl.step(m), a)
+
+
+@pytest.mark.parametrize("name, include_arms, options", [
+    ("paper", True, {}),
+    ("paper", False, {"disturbance_bound": 55.0, "eta_d": [1.0, -2.0, 0.5, 0.1, -0.05, 3.1]}),
+    ("bluerov2-alpha5", True, {"upsilon": [0.4, 0.5, 0.6, 0.7, 0.8, 0.9]}),
+])
+def test_compiled_step_equals_the_reference_step(name, include_arms, options):
+    # Independent implementation: step_reference (NumPy, Python floats, LAPACK dsyevd) against
+    # the compiled kernel, on random states, yaw errors across +-pi (the wrap) and a pilot's
+    # joint torques. Tolerance 1e-10 relative: the same formulas summed in other orders.
+    model = VehicleModel.from_system(urvm.load_system(name), 0.2, 0.2, include_arms=include_arms)
+    smc = SlidingModeController(model, dt=0.02, **options)
+    assert smc._kernel is not None
+    rng = np.random.default_rng(2)
+    system = urvm.load_system(name)
+    for k in range(20):
+        psi = (-1) ** k * (math.pi - 0.01 * k) if k % 3 == 0 else rng.uniform(-3, 3)
+        q = _pose(*rng.normal(size=3), *(0.3 * rng.normal(size=2)), psi, system)
+        v = rng.normal(size=system.nv)
+        m = measure(0.02 * k, q, v, 30.0 * rng.normal(size=system.n_joints))
+        expected = smc.step_reference(m)
+        s_ref, K_ref, rho_ref = smc.last_s.copy(), smc.last_K_s, smc.last_rho
+        got = smc.step(m)
+        scale = np.abs(expected).max()
+        np.testing.assert_allclose(got, expected, rtol=0, atol=1e-10 * scale)
+        np.testing.assert_allclose(smc.last_s, s_ref, rtol=0, atol=1e-12)
+        assert smc.last_K_s == pytest.approx(K_ref, rel=1e-12) and smc.last_rho == pytest.approx(rho_ref, rel=1e-12)

@@ -176,6 +176,19 @@ class SlidingModeController:
         # D_q(nu) = sum_k w_k a_k a_k^T over the rows a_k of A (w = d_q |A nu|): one product
         # with the precomputed outer products P[k] = vec(a_k a_k^T).
         self._P = np.einsum("ki,kj->kij", self._A, self._A).reshape(-1, 36) if self._dq_diag is not None else None
+        # The compiled step (urvm/control/_smc_kernel.py) for the common case; the gains and the
+        # model are read here, once: a controller is configured at construction.
+        self._kernel = None
+        if self._ups_list is not None and self._dq_diag is not None and self._symmetric_D:
+            from urvm.control import _smc_kernel
+
+            params = np.array([self.beta_A, self._sigma_A, self.beta_D, self.eta_margin, self.phi, float(model.net_weight),
+                               -1.0 if self.disturbance_bound is None else self.disturbance_bound,
+                               float(model.arm_restoring_bound)])
+            self._kernel = _smc_kernel.smc_step
+            self._kernel_args = (self.eta_d, np.array(self._ups_list), np.ascontiguousarray(self.K_D), self._M, self._A,
+                                 np.ascontiguousarray(self._dq_diag), np.ascontiguousarray(self._P),
+                                 np.ascontiguousarray(self._D_lin), params, np.asarray(model.first_moment, dtype=float))
         self.reset()
 
     # ------------------------------------------------------------------ the protocol
@@ -255,6 +268,16 @@ class SlidingModeController:
         return rho + self._d_bar(tau_joint)
 
     def step(self, m: Measurement) -> np.ndarray:
+        if self._kernel is None:
+            return self.step_reference(m)
+        tau, s = np.empty(6), np.empty(6)
+        self.last_K_s, self.last_rho = self._kernel(m.q, m.eta, m.nu, m.tau_joint, *self._kernel_args, tau, s)
+        self.last_s = s
+        return tau
+
+    def step_reference(self, m: Measurement) -> np.ndarray:
+        """:meth:`step` in NumPy and Python floats: every case, and the reference of the compiled
+        step (``tests/test_smc.py`` holds them equal)."""
         nu = m.nu
         s, r, r_dot, e_z = self.sliding_variables(m.q, m.eta, nu)
         model = self.model
