@@ -761,6 +761,7 @@ def _execute(root, names, variant, out_dir, figures, replay, max_duration, progr
                 progress(name, k + 1, total)
         return [entries[n] for n in names]
     ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else mp.get_context()
+    trial_system(variant).warm_up()  # the compiled kernels once, before the workers start (not once each)
     with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
         pending = {pool.submit(_run_trial, str(root), name, *args): name for name in names}
         done_count = 0
