@@ -154,3 +154,27 @@ def test_the_plants_two_engines_agree(name):
 def test_an_unknown_engine_is_refused():
     with pytest.raises(ValueError, match="engine must be one of"):
         urvm.load_system("paper").with_engine("fast")
+
+
+def test_without_numba_the_plant_falls_back_to_the_reference_engine():
+    # A platform where numba cannot be imported: the same equations on the reference engine, a
+    # RuntimeWarning that says so, and the sliding-mode controller on its reference step.
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, warnings; sys.modules['numba'] = None\n"
+        "import numpy as np, urvm\n"
+        "from urvm.control.registry import make_controller\n"
+        "s = urvm.load_system('paper')\n"
+        "with warnings.catch_warnings(record=True) as w:\n"
+        "    warnings.simplefilter('always')\n"
+        "    qdd = s.forward_dynamics(s.neutral(), np.zeros(9), np.ones(9))\n"
+        "assert any('reference engine' in str(x.message) for x in w), [str(x.message) for x in w]\n"
+        "ref = s.with_engine('reference').forward_dynamics(s.neutral(), np.zeros(9), np.ones(9))\n"
+        "assert np.array_equal(qdd, ref)\n"
+        "assert make_controller('smc', s, dt=0.02)._kernel is None\n"
+        "print('ok')\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0 and out.stdout.strip() == "ok", out.stderr[-2000:]

@@ -179,13 +179,11 @@ class SlidingModeController:
         # The compiled step (urvm/control/_smc_kernel.py) for the common case; the gains and the
         # model are read here, once: a controller is configured at construction.
         self._kernel = None
-        if self._ups_list is not None and self._dq_diag is not None and self._symmetric_D:
-            from urvm.control import _smc_kernel
-
+        if self._ups_list is not None and self._dq_diag is not None and self._symmetric_D and _smc_kernel() is not None:
             params = np.array([self.beta_A, self._sigma_A, self.beta_D, self.eta_margin, self.phi, float(model.net_weight),
                                -1.0 if self.disturbance_bound is None else self.disturbance_bound,
                                float(model.arm_restoring_bound)])
-            self._kernel = _smc_kernel.smc_step
+            self._kernel = _smc_kernel().smc_step
             self._kernel_args = (self.eta_d, np.array(self._ups_list), np.ascontiguousarray(self.K_D), self._M, self._A,
                                  np.ascontiguousarray(self._dq_diag), np.ascontiguousarray(self._P),
                                  np.ascontiguousarray(self._D_lin), params, np.asarray(model.first_moment, dtype=float))
@@ -328,6 +326,15 @@ class SlidingModeController:
         K_nu = Kp + self._M @ self.upsilon
         K_eta = (Kp + self.model.D_lin) @ self.upsilon - self.model.K_restoring
         return K_nu, K_eta
+
+
+def _smc_kernel():
+    """The compiled step's module, or None when numba cannot be imported (the reference step runs)."""
+    try:
+        from urvm.control import _smc_kernel as module
+    except ImportError:
+        return None
+    return module
 
 
 def _sigma_max(D: np.ndarray, symmetric: bool) -> float:

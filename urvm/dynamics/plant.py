@@ -17,6 +17,7 @@ link's own element frame because ``|nu|`` does not.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -302,6 +303,10 @@ class System:
                     self._fluid = self.predictor()
                     self._fd_kernel = self._fluid.plant_forward_dynamics_kernel()
                 except ModelError:  # a joint type the compiled recursions do not have
+                    self._fluid = False
+                except ImportError as exc:  # numba missing or broken: the same equations, slower
+                    warnings.warn(f"urvm: the compiled engine is not available ({exc}); using the reference engine",
+                                  RuntimeWarning, stacklevel=3)
                     self._fluid = False
         return self._fluid or None
 
