@@ -206,7 +206,9 @@ class CouplingPredictor:
         self.hydro_forces(q, v, v)
         M = np.zeros((self.nv, self.nv))
         self.fluid_terms(q, v, M, v.copy())
-        self.plant_forward_dynamics(q, v, v, np.eye(self.nv), v)
+        model = self.system.model
+        data = model.createData()  # the arrays exactly as the plant passes them (same numba signature)
+        self.plant_forward_dynamics(q, v, v, pin.crba(model, data, q), pin.nonLinearEffects(model, data, q, v))
 
     # ----------------------------------------------------------------- one state
     def predict(self, q, v, tau) -> tuple[np.ndarray, np.ndarray]:
