@@ -178,3 +178,18 @@ def test_without_numba_the_plant_falls_back_to_the_reference_engine():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0 and out.stdout.strip() == "ok", out.stderr[-2000:]
+
+
+def test_wrong_sizes_are_refused_before_the_kernels_read_them():
+    system = urvm.load_system("paper")
+    p, q, v = system.predictor(), system.neutral(), np.zeros(system.nv)
+    with pytest.raises(ValueError, match=r"wants q \(10,\), v \(9,\)"):
+        p.predict(q[:9], v, v)
+    with pytest.raises(ValueError, match="input of"):
+        p.predict(q, v, v[:8])
+    with pytest.raises(ValueError, match="nu_dot must have 6"):
+        p.predict_hybrid(q, v, np.zeros(5), np.zeros(3))
+    with pytest.raises(ValueError, match="tau must have nv = 9"):
+        system.forward_dynamics(q, v, np.zeros(8))
+    qdd, W = p.predict(list(q), list(v), list(v))  # plain lists are fine
+    assert qdd.shape == (9,) and W.shape == (1, 6)

@@ -211,6 +211,14 @@ class CouplingPredictor:
         self.plant_forward_dynamics(q, v, v, pin.crba(model, data, q), pin.nonLinearEffects(model, data, q, v))
 
     # ----------------------------------------------------------------- one state
+    def _state(self, q, v, tau, n_tau):
+        """``q, v, tau`` as float arrays of the right sizes (the kernels do not check bounds)."""
+        q, v, tau = np.asarray(q, dtype=float), np.asarray(v, dtype=float), np.asarray(tau, dtype=float)
+        if q.shape != (self.nq,) or v.shape != (self.nv,) or tau.shape != (n_tau,):
+            raise ValueError(f"'{self.system.name}' wants q ({self.nq},), v ({self.nv},) and an input of ({n_tau},); "
+                             f"got {q.shape}, {v.shape}, {tau.shape}")
+        return q, v, tau
+
     def predict(self, q, v, tau) -> tuple[np.ndarray, np.ndarray]:
         """Accelerations and junction wrenches from the state and the generalized input.
 
@@ -231,6 +239,7 @@ class CouplingPredictor:
             ``[force, moment]`` each arm exerts on the vehicle, body frame, moment about the
             arm's mount (as :meth:`System.junction_wrenches`).
         """
+        q, v, tau = self._state(q, v, tau, self.nv)
         qdd = np.empty(self.nv)
         W = np.empty((self.n_arms, 6))
         if not self._kernels.predict(*self._args, q, v, tau, _NO_ROOT, 0, qdd, W, np.empty(6)):
@@ -243,12 +252,16 @@ class CouplingPredictor:
         The arm joints' accelerations follow from their torques ``tau_joint`` with the vehicle
         moving as given; the wrench on the vehicle that this takes is not needed.
         """
+        q, v, tau_joint = self._state(q, v, tau_joint, self.nv - 6)
+        nu_dot = np.ascontiguousarray(nu_dot, dtype=float)
+        if nu_dot.shape != (6,):
+            raise ValueError(f"nu_dot must have 6 values, got shape {nu_dot.shape}")
         qdd = np.empty(self.nv)
         W = np.empty((self.n_arms, 6))
         tau = np.empty(self.nv)
         tau[:6] = 0.0
         tau[6:] = tau_joint
-        if not self._kernels.predict(*self._args, q, v, tau, np.asarray(nu_dot, dtype=float), 1, qdd, W, np.empty(6)):
+        if not self._kernels.predict(*self._args, q, v, tau, nu_dot, 1, qdd, W, np.empty(6)):
             self._not_physical(q, v)
         return qdd, W
 
@@ -262,6 +275,7 @@ class CouplingPredictor:
         vehicle so (:meth:`predict_hybrid`); the result is the sum of their junction wrenches
         moved to the body origin, ``sum [f; m + p_mount x f]`` (body frame), N and N m.
         """
+        q, v, tau_joint = self._state(q, v, tau_joint, self.nv - 6)
         qdd = np.empty(self.nv)
         W = np.empty((self.n_arms, 6))
         W_B = np.empty(6)

@@ -399,6 +399,8 @@ class System:
         """
         if self._compiled() is not None:  # Pinocchio's rigid-body terms; the fluid's share and the solve compiled
             model, data = self.model, self.data
+            if len(tau) != model.nv:  # the kernel reads tau without bounds checks
+                raise ValueError(f"tau must have nv = {model.nv} values, got {len(tau)}")
             kernel, args = self._fd_kernel
             qdd = np.empty(model.nv)
             if not kernel(*args, q, v, tau, pin.crba(model, data, q), pin.nonLinearEffects(model, data, q, v), qdd):
