@@ -34,6 +34,12 @@ def test_every_shipped_scenario_runs_through_the_cli(scenario, tmp_path):
     assert list((tmp_path / "runs").glob("*.npz"))
 
 
+def test_simulate_stops_at_its_time_budget_with_a_clear_error():
+    proc = urvm_cmd("simulate", "paper", "--duration", "600", "--timeout", "0.000001", "--quiet", check=False)
+    assert proc.returncode == 2
+    assert "time budget of 1e-06 s" in proc.stderr and "Traceback" not in proc.stderr
+
+
 def test_open_loop_simulate_writes_a_result_and_a_replay(tmp_path):
     replay = tmp_path / "run.html"
     proc = urvm_cmd("simulate", "paper", "--duration", "1", "--torque", "40,0,0", "--out", str(tmp_path), "--replay", str(replay), "--json", "--quiet")

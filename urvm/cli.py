@@ -97,7 +97,8 @@ def cmd_simulate(args) -> int:
         from urvm.sim.scenario import load_scenario
 
         scenario = load_scenario(args.scenario, args.set or [])
-        result, metrics = run_scenario(scenario, args.controller, out_dir=out, progress=lambda what, done, total: progress(done, total, what))
+        result, metrics = run_scenario(scenario, args.controller, out_dir=out, timeout_s=args.timeout,
+                                       progress=lambda what, done, total: progress(done, total, what))
         summary = {"scenario": args.scenario, "controller": args.controller, "metrics": metrics, "meta": result.meta}
     else:
         if args.set:
@@ -113,7 +114,8 @@ def cmd_simulate(args) -> int:
             torque[: len(values)] = values
         viewer = _live_viewer(system) if args.meshcat else None
         try:
-            result = simulate(system, args.duration, dt=args.dt, joint_torque=torque, progress=progress, callback=viewer.update if viewer else None)
+            result = simulate(system, args.duration, dt=args.dt, joint_torque=torque, progress=progress,
+                              callback=viewer.update if viewer else None, timeout_s=args.timeout)
         finally:
             if viewer is not None:
                 viewer.close()
@@ -293,6 +295,7 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--replay", metavar="HTML", help="write a meshcat replay of the run")
     sim.add_argument("--meshcat", action="store_true", help="stream the run to a headless meshcat server (prints its URL)")
     sim.add_argument("--quiet", action="store_true", help="no progress display")
+    sim.add_argument("--timeout", type=float, metavar="S", help="stop with an error after S seconds of wall clock")
     sim.set_defaults(func=cmd_simulate)
 
     rep = sub.add_parser("reproduce", help="the paper's case study end to end")
