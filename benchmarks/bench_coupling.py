@@ -290,7 +290,7 @@ def prediction_speed(quick: bool = False, name: str = "paper") -> dict:
     model, data = system.model, system.model.createData()
     dry = _dry_land_predictor(system)
     predictor = system.predictor()
-    predictor.predict(q, v, tau)  # compiled (or loaded from numba's cache) before timing
+    predictor.warm_up(batch=True)  # every kernel compiled (or loaded from numba's cache) before timing
     per_call = {
         "urvm predictor.predict (compiled ABA with added mass)": best_us(lambda: predictor.predict(q, v, tau), 10 * n_single),
         "urvm predictor.predict_hybrid (vehicle acceleration given)": best_us(

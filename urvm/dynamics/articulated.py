@@ -70,7 +70,7 @@ _kernels = None
 
 
 def _compile():
-    """The numba kernels module; numba compiles each kernel on its first call (about 40 s in
+    """The numba kernels module; numba compiles each kernel on its first call (about 30 s in
     all on the machine of docs/benchmarks.md, once after installing) and caches it beside the
     source, so later processes load it in a fraction of a second."""
     global _kernels
@@ -78,7 +78,7 @@ def _compile():
         from urvm.dynamics import _aba_kernel
 
         if not _cached(_aba_kernel):
-            print("urvm: compiling the dynamics kernels (first use after installing, about 40 s; cached afterwards)",
+            print("urvm: compiling the dynamics kernels (first use after installing, about 30 s; cached afterwards)",
                   file=sys.stderr, flush=True)
         _kernels = _aba_kernel
     return _kernels
@@ -194,15 +194,17 @@ class CouplingPredictor:
         self._fluid_forces_args = self._args[:3] + (carried,) + self._args[4:]
         self._kernels = _compile()
 
-    def warm_up(self) -> None:
-        """Call every kernel once, so that each is compiled (or loaded from the cache) now: before
-        a timed run, or before worker processes fork."""
+    def warm_up(self, batch: bool = False) -> None:
+        """Call the kernels once, so that each is compiled (or loaded from the cache) now: before
+        a timed run, or before worker processes fork. ``batch``: also :meth:`predict_batch`'s
+        (its own 13 s of compilation, cold; only the benchmarks and batch users need it)."""
         q, v = pin.neutral(self.system.model), np.zeros(self.nv)
         self.predict(q, v, v)
         self.predict_hybrid(q, v, v[:6], v[6:])
         if self.n_arms:
             self.predict_feedforward(q, v, v[:6], v[6:])
-        self.predict_batch(q[None], v[None], v[None])
+        if batch:
+            self.predict_batch(q[None], v[None], v[None])
         self.hydro_forces(q, v, v)
         M = np.zeros((self.nv, self.nv))
         self.fluid_terms(q, v, M, v.copy())
