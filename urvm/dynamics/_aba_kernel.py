@@ -72,7 +72,7 @@ def _force_to_parent_add(R, p, f, out):
     out[5] += p[0] * f1 - p[1] * f0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _inertia_to_parent_add(R, p, Ia, out, X, T):
     """``out += X^T Ia X`` for a 6 x 6 (articulated) inertia of the child frame (``X``, ``T``: scratch)."""
     X[:] = 0.0
@@ -100,7 +100,7 @@ def _inertia_to_parent_add(R, p, Ia, out, X, T):
             out[r, c] += acc
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _slot_bias(s, V, oR, inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, out, work):
     """``out = v x* (I v) - I [g; 0] - F(v, R)`` for slot ``s`` (module docstring of articulated);
     ``work``: 48 floats of scratch."""
@@ -172,7 +172,7 @@ def _slot_bias(s, V, oR, inertia, added_mass, damping, buoyancy, quad_ptr, quad_
         out[3 + r] -= f * t[r]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _placement(kind, axis, pl, q, iq, R, p):
     """Joint i in its parent: placement times the joint's own motion at ``q``."""
     p0 = p1 = p2 = 0.0

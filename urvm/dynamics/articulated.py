@@ -70,7 +70,7 @@ _kernels = None
 
 
 def _compile():
-    """The numba kernels module; numba compiles each kernel on its first call (about 30 s in
+    """The numba kernels module; numba compiles each kernel on its first call (about 20 s in
     all on the machine of docs/benchmarks.md, once after installing) and caches it beside the
     source, so later processes load it in a fraction of a second."""
     global _kernels
@@ -78,7 +78,7 @@ def _compile():
         from urvm.dynamics import _aba_kernel
 
         if not _cached(_aba_kernel):
-            print("urvm: compiling the dynamics kernels (first use after installing, about 30 s; cached afterwards)",
+            print("urvm: compiling the dynamics kernels (first use after installing, about 20 s; cached afterwards)",
                   file=sys.stderr, flush=True)
         _kernels = _aba_kernel
     return _kernels
