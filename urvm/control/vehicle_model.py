@@ -314,11 +314,7 @@ class VehicleModel:
 
         Only the third row of ``R_NB`` (the world's z axis in body axes) is read.
         """
-        return self.acceleration_down(R_NB[2], nu, tau)
-
-    def acceleration_down(self, e_z, nu: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        """:meth:`acceleration` from ``e_z = R_NB^T [0 0 1]``, the world's z axis (down) in body axes."""
-        return self.M_inv @ (tau - coriolis_restoring(self.M, nu, nu, e_z, self) - self.damping_times(nu, nu))
+        return self.M_inv @ (tau - coriolis_restoring(self.M, nu, nu, R_NB[2], self) - self.damping_times(nu, nu))
 
     # ------------------------------------------------------------------ linearization data
     @property

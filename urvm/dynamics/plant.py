@@ -288,7 +288,8 @@ class System:
         * ``"reference"``: Pinocchio's ``computeAllTerms``, its LOCAL Jacobians of every body and
           the hydro forces as one NumPy block product, ``M + sum J^T M_A J`` and ``nle - J^T F``.
 
-        Both compute the same equations (``tests/test_plant.py`` holds them equal to 1e-12);
+        Both compute the same equations (``tests/test_articulated.py`` holds them equal to 1e-9
+        relative, observed 1e-13);
         the reference is the slower, more transparent one.
         """
         return System(self.system_model, self.options, self.spec, engine)
