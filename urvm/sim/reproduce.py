@@ -90,6 +90,7 @@ class _Overall:
     def __init__(self, progress, names, duration: float, stages):
         self.progress = progress
         self.per_run = {n: 0.0 for n in names}
+        self.duration = float(duration)
         run_total = len(names) * duration
         self.unit = 0.05 * run_total / max(len(stages), 1)
         self.total = run_total + self.unit * len(stages)
@@ -97,8 +98,13 @@ class _Overall:
 
     def run(self, done, total, note):
         if self.progress is not None:
-            self.per_run[note] = done
+            # never backwards: a worker's last reports can arrive after its run is known finished
+            self.per_run[note] = max(self.per_run[note], done)
             self._emit(f"run {note}")
+
+    def finished(self, name):
+        """Run ``name`` is complete (its result is in), whatever its reports said so far."""
+        self.run(self.duration, self.duration, name)
 
     def stage(self, name: str, finished: bool):
         if self.progress is not None:
@@ -167,6 +173,7 @@ def _execute(scenario, names, out_dir, progress, make_controller, workers) -> tu
             for fut in done:
                 name, m = fut.result()  # a worker's exception is raised here
                 metrics[name] = m
+                progress.finished(name)  # its last report may still be in the queue's feeder thread
         _drain(q, progress)
         progress.stage("figures", False)
         for fut in [pool.submit(_figures_job, str(out_dir), names, keys) for keys in _FIGURE_GROUPS]:
