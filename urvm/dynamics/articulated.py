@@ -210,7 +210,8 @@ class CouplingPredictor:
         self.fluid_terms(q, v, M, v.copy())
         model = self.system.model
         data = model.createData()  # the arrays exactly as the plant passes them (same numba signature)
-        self.plant_forward_dynamics(q, v, v, pin.crba(model, data, q), pin.nonLinearEffects(model, data, q, v))
+        kernel, args = self.plant_forward_dynamics_kernel()
+        kernel(*args, q, v, v, pin.crba(model, data, q), pin.nonLinearEffects(model, data, q, v), np.empty(self.nv))
 
     # ----------------------------------------------------------------- one state
     def _state(self, q, v, tau, n_tau):
@@ -316,18 +317,12 @@ class CouplingPredictor:
         ``nle``). ``M`` must be a C-contiguous (nv, nv) float array."""
         self._kernels.mass_and_bias(*self._fluid_args, q, v, M, b)
 
-    def plant_forward_dynamics(self, q, v, tau, M_rigid, nle) -> np.ndarray | None:
-        """``qdd`` of the plant from Pinocchio's rigid-body ``M_rigid`` (upper triangle, as
-        ``pin.crba`` fills it) and ``nle``, with the fluid's share added and a Cholesky solve, in
-        one compiled call; None when the total mass matrix is not positive definite."""
-        qdd = np.empty(self.nv)
-        if not self._kernels.forward_dynamics(*self._fluid_args, q, v, tau, M_rigid, nle, qdd):
-            return None
-        return qdd
-
     def plant_forward_dynamics_kernel(self):
-        """``(kernel, args)`` of :meth:`plant_forward_dynamics` for the plant's hot path:
-        ``kernel(*args, q, v, tau, M_rigid, nle, qdd_out)`` returns False when not positive definite."""
+        """``(kernel, args)`` of the plant's forward dynamics, for its hot path:
+        ``kernel(*args, q, v, tau, M_rigid, nle, qdd_out)`` writes ``qdd = M_total^-1 (tau - b)``
+        from Pinocchio's rigid-body ``M_rigid`` (upper triangle, as ``pin.crba`` fills it) and
+        ``nle`` with the fluid's share added and a Cholesky solve, in one compiled call, and
+        returns False when the total mass matrix is not positive definite."""
         return self._kernels.forward_dynamics, self._fluid_args
 
     def hydro_forces(self, q, v, qdd) -> tuple[np.ndarray, np.ndarray]:

@@ -199,9 +199,9 @@ class System:
         self._zero_v = np.zeros(model.nv)
         self._predictor = None
         self._fluid = None
-        self._mounts = [np.array(model.frames[arm.mount_frame_id].placement.translation) for arm in system_model.arms]
-        # -[[I, 0], [-S(p), I]]: minus a wrench about B's origin, moved to the mount point p
-        self._to_mount = [-np.block([[np.eye(3), np.zeros((3, 3))], [-skew(p), np.eye(3)]]) for p in self._mounts]
+        # -[[I, 0], [-S(p), I]]: minus a wrench about B's origin, moved to the arm's mount point p
+        mounts = [np.array(model.frames[arm.mount_frame_id].placement.translation) for arm in system_model.arms]
+        self._to_mount = [-np.block([[np.eye(3), np.zeros((3, 3))], [-skew(p), np.eye(3)]]) for p in mounts]
         arm_joints = {j for arm in system_model.arms for j in arm.joints}
         self._arm_hydro_joints = [j for j in self._t.joints if j in arm_joints]
         self._fext = pin.StdVec_Force()
