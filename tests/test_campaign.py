@@ -247,7 +247,7 @@ def test_table_matches_a_bare_run_scenario(two_worker_run):
     df = read_results(out)
     runs = expand_runs(load_campaign("tiny"))
     for run in (runs[0], runs[1]):  # smc, and hinf (whose design a design task built)
-        _, metrics = run_scenario(run.scenario, run.controller)
+        _, metrics = run_scenario(run.scenario, run.controller, engine="compiled")  # the campaign's default engine
         row = df.iloc[run.index]
         for key, value in flatten_metrics(metrics).items():
             assert row[key] == value, key
@@ -316,7 +316,7 @@ def test_a_killed_worker_loses_nothing(cluster, tmp_path):
     from urvm.sim.run import run_scenario
 
     run = expand_runs(camp)[7]
-    _, metrics = run_scenario(run.scenario, run.controller)
+    _, metrics = run_scenario(run.scenario, run.controller, engine="compiled")  # the campaign's default engine
     assert df.iloc[7]["position_error.area_m_s"] == flatten_metrics(metrics)["position_error.area_m_s"]
 
 

@@ -135,7 +135,7 @@ def test_a_feedforward_run_on_a_worker_matches_a_bare_run(name, every_controller
 
     file, df = every_controller
     run = next(r for r in expand_runs(load_campaign(file)) if r.controller == name)
-    _, metrics = run_scenario(run.scenario, run.controller)
+    _, metrics = run_scenario(run.scenario, run.controller, engine="compiled")  # the campaign's default engine
     row = df.iloc[run.index]
     for key in ("position_error.area_m_s", "orientation_error.area_rad_s", "command.force.rms_N"):
         assert row[key] == flatten_metrics(metrics)[key], key

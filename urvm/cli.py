@@ -233,7 +233,7 @@ def cmd_simulate(args) -> int:
         scenario = _scenario_with_cli_system(_load_scenario(args.scenario, args.set, args.duration), args)
         controller = args.controller or "smc"
         result, metrics = run_scenario(scenario, controller, out_dir=out, timeout_s=args.timeout, progress=progress,
-                                       duration=args.duration)
+                                       duration=args.duration, engine=args.engine)
         summary = {"scenario": args.scenario, "controller": controller, "metrics": metrics, "meta": result.meta}
     else:
         for option, value in (("--set", args.set), ("--controller", args.controller)):
@@ -255,7 +255,7 @@ def cmd_simulate(args) -> int:
         viewer = _live_viewer(system, args.meshcat_host) if args.meshcat else None
         try:
             result = simulate(system, duration, dt=args.dt or 0.05, joint_torque=torque, progress=progress,
-                              callback=viewer.update if viewer else None, timeout_s=args.timeout)
+                              callback=viewer.update if viewer else None, timeout_s=args.timeout, engine=args.engine)
         finally:
             if viewer is not None:
                 viewer.close()
@@ -497,7 +497,7 @@ def cmd_campaign(args) -> int:
     out = Path(args.out)
     table = run_campaign(args.file, out, workers=args.workers, scheduler=args.scheduler,
                          progress=ProgressBar("campaign", enabled=not args.quiet), overrides=args.set or (),
-                         dashboard=args.dashboard)
+                         dashboard=args.dashboard, engine=args.engine)
     ok = int((table["status"] == "ok").sum()) if "status" in table else len(table)
     failed = len(table) - ok
     print(f"{len(table)} runs ({ok} ok) in {out / 'results.parquet'}; report in {out / 'report.md'}")
@@ -586,6 +586,9 @@ def build_parser() -> argparse.ArgumentParser:
                           "0.0.0.0 shows the scene to anyone who reaches this machine)")
     sim.add_argument("--quiet", action="store_true", help="no progress display")
     sim.add_argument("--timeout", type=_seconds, metavar="S", help="stop with an error after S seconds of wall clock")
+    sim.add_argument("--engine", choices=("python", "compiled"), default="python",
+                     help="the simulator's loop (default python; compiled: the whole step in compiled code, the same "
+                          "numbers to 1e-9, about 5x faster; what it cannot run falls back to python with a warning)")
     sim.set_defaults(func=cmd_simulate)
 
     rep = sub.add_parser("reproduce", help="the paper's case study end to end")
@@ -649,6 +652,8 @@ def build_parser() -> argparse.ArgumentParser:
     camp.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a campaign field")
     camp.add_argument("--dashboard", action="store_true",
                       help="the local cluster serves its Dask dashboard on 127.0.0.1:8787 (default: no HTTP server)")
+    camp.add_argument("--engine", choices=("compiled", "python"), default=None,
+                      help="the simulator's loop, instead of the file's engine field (default there: compiled, in batches)")
     camp.add_argument("--quiet", action="store_true")
     camp.set_defaults(func=cmd_campaign)
 

@@ -21,6 +21,11 @@ the same order:
 Status codes of :func:`run_block`: 0 ran to the end of the block; 1 a commanded wrench was not
 finite; 2 the state left the physical bounds (the caller raises the simulator's error from the
 returned state); 3 a mass matrix was not positive definite.
+
+:func:`run_block` releases the interpreter lock (``nogil``): a batch
+(:func:`urvm.sim.compiled.simulate_batch`) runs its runs on a pool of threads, one
+``run_block`` each, side by side on the cores. (A ``parallel=True`` batch kernel, ``prange``
+over the runs, was measured against it and removed: docs/benchmarks.md section 4.)
 """
 
 from __future__ import annotations
@@ -28,7 +33,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from urvm.control._smc_kernel import _wrap, smc_step
 from urvm.spatial import quat_rotation_entries
@@ -482,7 +487,7 @@ def _check(q, v):
     return math.sqrt(pp) <= MAX_DISTANCE
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def run_block(k0, k1, n_steps, dt, ctrl_every, rec_every, i_rec,
               plant, act_kind, B, rate, limit, B_pinv, f_min, f_max, pilot, use_tether, tether, gust,
               kind, smc, hinf_ABCD, hinf_eta_d, hinf_tau_0, outer_every, use_ff, model, use_station, station, open_wrench,
@@ -615,33 +620,6 @@ def run_block(k0, k1, n_steps, dt, ctrl_every, rec_every, i_rec,
         if not _check(q, v):
             return DIVERGED, k + 1, i_rec
     return OK, k1, i_rec
-
-
-@njit(cache=True, parallel=True)
-def run_batch(n_steps, dt, ctrl_every, rec_every,
-              plant, FLUID, act_kind, B, RATE, LIMIT, B_PINV, F_MIN, F_MAX, PILOT, use_tether, tether, gust,
-              kind, SMC_ARGS, ABCD, ETA_D, TAU_0, outer_every, use_ff, model, use_station, STATION, open_wrench,
-              Q, V, X, CMD, WCMD, A1, IST, XE, U_OUTER,
-              R_t, R_q, R_v, R_tau, R_wcmd, R_wbody, R_x, R_W, status, k_end):
-    """:func:`run_block` over the whole run for each of ``N`` runs (the leading axis of every
-    per-run array: the water's ``FLUID`` = [g_N, v_current_N] of the plant, the actuator's
-    constants, the pilot, the controller, the state and the records), in parallel over the cores
-    (``prange``): the same compiled step, so each run equals its single run bit for bit."""
-    N = Q.shape[0]
-    (s_eta_d, s_ups, s_KD, s_M, s_A, s_dq, s_P, s_Dl, s_par, s_fm) = SMC_ARGS
-    for b in prange(N):
-        smc = (s_eta_d[b], s_ups[b], s_KD[b], s_M[b], s_A[b], s_dq[b], s_P[b], s_Dl[b], s_par[b], s_fm[b])
-        plant_b = (plant[0], plant[1], plant[2], plant[3], plant[4], plant[5], plant[6], plant[7], plant[8], plant[9],
-                   plant[10], plant[11], FLUID[b])
-        st, k, i = run_block(0, n_steps + 1, n_steps, dt, ctrl_every, rec_every, 0,
-                             plant_b, act_kind, B, RATE[b], LIMIT[b], B_PINV[b], F_MIN[b], F_MAX[b], PILOT[b], use_tether,
-                             tether, gust,
-                             kind, smc, ABCD[b], ETA_D[b], TAU_0[b], outer_every, use_ff, model, use_station, STATION[b],
-                             open_wrench,
-                             Q[b], V[b], X[b], CMD[b], WCMD[b], A1[b], IST[b], XE[b], U_OUTER[b],
-                             R_t[b], R_q[b], R_v[b], R_tau[b], R_wcmd[b], R_wbody[b], R_x[b], R_W[b])
-        status[b] = st
-        k_end[b] = k
 
 
 @njit(cache=True)

@@ -28,8 +28,9 @@ The kernels compile on the first call that asks for this engine (about a minute 
 two-core machine, once; numba caches them beside the source like urvm's other kernels) and
 never at ``import urvm``.
 
-Batches: :func:`simulate_batch` advances N runs of one system together, in parallel over the
-cores (``numba.prange``), and each equals its single run bit for bit.
+Batches: :func:`simulate_batch` runs N runs of one system in one call, in parallel over the
+cores (a thread per core; the compiled step releases the interpreter lock), and each equals its
+single run bit for bit.
 """
 
 from __future__ import annotations
@@ -394,7 +395,7 @@ class BatchRun:
     ----------
     controller : Controller or None
         Every run of a batch has the same kind (none, smc, hinf or smc+hinf, each optionally
-        with a scenario's waypoints; no feedforward); H-infinity orders may differ.
+        with a scenario's waypoints and the coupling feedforward); H-infinity orders may differ.
     joint_torque : (nj,) array, PilotSchedule or None
         The pilot's torques, N m.
     q0, v0 : arrays, optional
@@ -405,6 +406,8 @@ class BatchRun:
     actuator : WrenchActuator or ThrusterArray, optional
         This run's actuator instead of the batch's: the same kind and channels, its own lags and
         limits.
+    disturbance : TetherDisturbance, optional
+        This run's tether (:class:`urvm.sim.run.TetherDisturbance`, its own seed and gusts).
     meta : dict
         Added to the run's ``Result.meta``.
     """
@@ -415,12 +418,29 @@ class BatchRun:
     v0: np.ndarray | None = None
     plant: object = None
     actuator: object = None
+    disturbance: object = None
     meta: dict = field(default_factory=dict)
 
 
+def _default_threads() -> int:
+    import os
+
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not Linux
+        return max(1, os.cpu_count() or 1)
+
+
 def simulate_batch(system, duration: float, runs, *, dt: float = 0.02, actuator=None, record_every: int = 1,
-                   threads: int | None = None):
-    """Simulate N runs of one system together, in parallel over the cores, in one compiled call.
+                   threads: int | None = None, timeout_s: float | None = None, errors: str = "raise"):
+    """Simulate N runs of one system, in parallel over the cores, each in one compiled call.
+
+    Each run is :func:`simulate_compiled` on its own inputs, with its plan made first for the
+    whole batch (so that a run the engine cannot run, or one that does not belong to the batch,
+    is refused before anything is simulated); the runs go to a pool of ``threads`` threads, and
+    the compiled step releases the interpreter lock (``nogil``), so the threads run on the
+    cores side by side. A run therefore equals ``simulate(..., engine="compiled")`` of that run
+    bit for bit, by construction: it is the same call.
 
     Parameters
     ----------
@@ -430,40 +450,49 @@ def simulate_batch(system, duration: float, runs, *, dt: float = 0.02, actuator=
         As :func:`urvm.sim.simulator.simulate`, the same for every run.
     runs : sequence of BatchRun
         The runs: controllers of one kind (each run's own gains, model and H-infinity design)
-        with their pilots and initial states.
+        with their pilots, tethers and initial states.
     actuator : WrenchActuator or ThrusterArray, optional
         The runs' actuator unless a run has its own (default: the paper's body wrench with a
         0.07 s lag).
     threads : int, optional
-        Number of numba threads (default: numba's, the number of cores).
+        Threads that run the runs (default: the cores this process may use; 1: one after the
+        other in this thread, as a single-threaded campaign worker does).
+    timeout_s : float, optional
+        Wall-clock budget of each run's simulation, s (as :func:`simulate`'s).
+    errors : {"raise", "return"}
+        A run that fails (diverged, a non-finite command, past ``timeout_s``): ``"raise"`` its
+        :class:`SimulationError` once the batch is done (the first failing run, named);
+        ``"return"`` that error in the run's place in the list, the other runs unaffected.
 
     Returns
     -------
-    list of Result
-        One per run, each equal to ``simulate(..., engine="compiled")`` of that run bit for bit.
+    list of Result (or SimulationError with ``errors="return"``)
+        One per run, each equal to ``simulate(..., engine="compiled")`` of that run bit for bit;
+        its ``meta`` has ``batch_size``.
 
     Raises
     ------
     SimulationError
-        Runs of different kinds, a run the compiled engine cannot run, or a run that fails (the
-        first failing run is named).
+        Runs of different kinds, systems or control periods, a run the compiled engine cannot
+        run, or (with ``errors="raise"``) a run that fails.
     """
-    import numba
+    from concurrent.futures import ThreadPoolExecutor
 
     from urvm.actuators.thrusters import WrenchActuator
-    from urvm.sim.result import Result
 
+    if errors not in ("raise", "return"):
+        raise SimulationError(f"errors must be 'raise' or 'return', got {errors!r}")
     runs = list(runs)
     if not runs:
         return []
     if duration <= 0 or dt <= 0:
         raise SimulationError(f"duration and dt must be positive (got {duration}, {dt})")
+    if timeout_s is not None and not timeout_s > 0:
+        raise SimulationError(f"timeout_s must be a positive number of seconds, got {timeout_s}")
     actuator = actuator if actuator is not None else WrenchActuator()
-    nq, nv, nj = system.nq, system.nv, system.n_joints
-    plant = act = None
-    plans, pilots = [], []
+    nq, nv = system.nq, system.nv
+    plans = []
     base_plant = base_act = None
-    fluids, acts = [], []
     for i, run in enumerate(runs):
         run_system = system if run.plant is None else run.plant
         run_actuator = actuator if run.actuator is None else run.actuator
@@ -471,128 +500,49 @@ def simulate_batch(system, duration: float, runs, *, dt: float = 0.02, actuator=
             raise SimulationError(f"batch run {i}: its plant has nq = {run_system.nq}, nv = {run_system.nv}; the batch's "
                                   f"{nq}, {nv}")
         try:
-            plant, act, pilot, _, ctrl = _plan_all(run_system, run.controller, run_actuator, run.joint_torque, None, None,
-                                                   None, dt)
+            plan = _plan_all(run_system, run.controller, run_actuator, run.joint_torque, None, run.disturbance, None, dt)
         except _Unsupported as exc:
             raise SimulationError(f"batch run {i}: the compiled engine cannot run controller "
                                   f"{_controller_name(run.controller)}: {exc}") from None
-        if ctrl.ff_model is not None:
-            raise SimulationError(f"batch run {i}: a batch takes no coupling feedforward (run those one by one)")
+        plant, act = plan[0], plan[1]
         if base_plant is None:
             base_plant, base_act = plant, act
         elif not all(np.array_equal(a, b) for a, b in zip(plant[:12], base_plant[:12])):
             raise SimulationError(f"batch run {i}: its plant differs from the first run's in more than the water current")
         elif act[0] != base_act[0] or act[2].shape != base_act[2].shape or not np.array_equal(act[1], base_act[1]):
             raise SimulationError(f"batch run {i}: its actuator differs from the first run's in kind or channels")
-        fluids.append(plant[12])
-        acts.append(act)
-        plans.append(ctrl)
-        pilots.append(pilot)
-    plant, act = base_plant, base_act
-    FLUID = np.ascontiguousarray(np.stack(fluids))
-    ACT = [np.ascontiguousarray(np.stack([a[j] for a in acts])) for j in range(2, 7)]
-    kinds = {p.kind for p in plans}
+        plans.append(plan)
+    kinds = {(p[4].kind, p[4].ff_model is not None) for p in plans}
     if len(kinds) != 1:
         raise SimulationError(f"a batch needs controllers of one kind; got kinds {sorted(kinds)}")
-    every = {p.outer_every for p in plans}
-    if len(every) != 1:
+    if len({p[4].outer_every for p in plans}) != 1:
         raise SimulationError("a batch of combined controllers needs one outer period")
     dts = {None if r.controller is None else float(r.controller.dt) for r in runs}
     if len(dts) != 1:
         raise SimulationError(f"a batch needs one control period; got {sorted(d for d in dts if d is not None)}")
-    cdt = dts.pop()
-    ctrl_every = 1
-    if cdt is not None:
-        ratio = cdt / dt
-        ctrl_every = max(1, int(round(ratio)))
-        if abs(ratio - ctrl_every) > 1e-6 * ratio:
-            raise SimulationError(f"the controller period {cdt} s is not a multiple of the integration step {dt} s")
-    for r in runs:
-        if r.controller is not None:
-            r.controller.reset()
-    N = len(runs)
-    n_steps = int(round(duration / dt))
-    n_rec = n_steps // record_every + 1
-    n_arms = len(system.arms)
-    n_act = actuator.n
-    # stacked per-run arrays (H-infinity states padded with zero states: x+ = A x + B e keeps them 0)
-    SMC = tuple(np.ascontiguousarray(np.stack([p.smc[j] for p in plans])) for j in range(10))
-    m = max(p.ABCD.shape[0] for p in plans)
-    ABCD = np.zeros((N, m, m))
-    XE = np.zeros((N, m))
-    for b, p in enumerate(plans):
-        mb = p.ABCD.shape[0]
-        n_b = mb - 6
-        n = m - 6
-        ABCD[b, :n_b, :n_b] = p.ABCD[:n_b, :n_b]
-        ABCD[b, :n_b, n:] = p.ABCD[:n_b, n_b:]
-        ABCD[b, n:, :n_b] = p.ABCD[n_b:, :n_b]
-        ABCD[b, n:, n:] = p.ABCD[n_b:, n_b:]
-    ETA_D = np.stack([p.eta_d for p in plans])
-    TAU_0 = np.stack([p.tau_0 for p in plans])
-    rows = max(len(p) for p in pilots)
-    PILOT = np.zeros((N, max(rows, 1), 2 + nj))
-    PILOT[:, :, 0:2] = math.inf  # padding rows: never active
-    for b, p in enumerate(pilots):
-        PILOT[b, : len(p)] = p
-    use_station = any(p.station is not None for p in plans)
-    n_wp = max(1 if p.station is None else len(p.station) for p in plans)
-    STATION = np.zeros((N, n_wp, 7))
-    STATION[:, :, 0] = math.inf  # padding rows: never reached
-    for b, p in enumerate(plans):
-        rows_b = np.zeros((1, 7)) if p.station is None else p.station
-        STATION[b, : len(rows_b)] = rows_b
-        STATION[b, 0, 0] = -math.inf
-    Q = np.stack([system.neutral() if r.q0 is None else np.asarray(r.q0, dtype=float) for r in runs])
-    V = np.stack([np.zeros(nv) if r.v0 is None else np.asarray(r.v0, dtype=float) for r in runs])
-    if Q.shape != (N, nq) or V.shape != (N, nv):
-        raise SimulationError(f"every q0 and v0 must have {nq} and {nv} values")
-    X = np.zeros((N, n_act))
-    for b, run in enumerate(runs):
-        X[b] = (actuator if run.actuator is None else run.actuator).initial_state()
-    CMD = np.zeros((N, n_act))
-    for b, run in enumerate(runs):
-        CMD[b] = (actuator if run.actuator is None else run.actuator).command(np.zeros(6))
-    WCMD = np.zeros((N, 6))
-    A1 = np.zeros((N, nv))
-    IST = np.zeros((N, 2), dtype=np.int64)
-    U_OUTER = np.zeros((N, 6))
-    R = [np.zeros((N, n_rec)), np.zeros((N, n_rec, nq)), np.zeros((N, n_rec, nv)), np.zeros((N, n_rec, nj)),
-         np.zeros((N, n_rec, 6)), np.zeros((N, n_rec, 6)), np.zeros((N, n_rec, n_act)), np.zeros((N, n_rec, n_arms, 6))]
-    status = np.zeros(N, dtype=np.int64)
-    k_end = np.zeros(N, dtype=np.int64)
-    kernel = _loop_kernel()
-    if not _cached(kernel.run_batch):
-        print("urvm: compiling the batched closed-loop kernel (first use, about a minute; cached afterwards)",
-              file=sys.stderr, flush=True)
-    old_threads = numba.get_num_threads()
-    if threads is not None:
-        numba.set_num_threads(int(threads))
-    wall0 = time.perf_counter()
-    try:
-        kernel.run_batch(n_steps, dt, ctrl_every, record_every, plant, FLUID, act[0], act[1], *ACT, PILOT, False, np.zeros(11), np.zeros((2, 3)), plans[0].kind, SMC, ABCD, ETA_D, TAU_0,
-                         plans[0].outer_every, False, plant, use_station, STATION, np.zeros(6),
-                         Q, V, X, CMD, WCMD, A1, IST, XE, U_OUTER,
-                         *R, status, k_end)
-    finally:
-        numba.set_num_threads(old_threads)
-    wall = time.perf_counter() - wall0
-    bad = np.flatnonzero(status != 0)
-    if bad.size:
-        b = int(bad[0])
-        raise SimulationError(f"batch run {b} failed at t = {k_end[b] * dt:.4f} s (status {int(status[b])}: "
-                              "1 a non-finite command, 2 a state outside the physical bounds, 3 not physical)",
-                              time=float(k_end[b] * dt))
-    keys = ("t", "q", "v", "tau_joint", "wrench_cmd", "wrench_body", "actuator_state", "junction_wrenches")
-    out = []
-    for b, run in enumerate(runs):
-        info = {
-            "system": getattr(run.plant or system, "spec", {"name": system.name}), "dt": dt, "duration": duration,
-            "control_dt": cdt, "controller": _controller_name(run.controller) if run.controller is not None else None,
-            "actuator": "thrusters" if hasattr(actuator, "B") else "wrench",
-            "wall_time_s": wall / N, "real_time_factor": duration * N / wall if wall > 0 else math.inf,
-            "engine": "compiled-batch", "batch_size": N,
-        }
-        info.update(run.meta or {})
-        out.append(Result(**{key: R[j][b].copy() for j, key in enumerate(keys)}, meta=info))
+    n = len(runs)
+
+    def one(b: int):
+        run = runs[b]
+        t0 = time.perf_counter()
+        try:
+            return simulate_compiled(
+                system if run.plant is None else run.plant, duration, dt=dt, controller=run.controller,
+                actuator=actuator if run.actuator is None else run.actuator, joint_torque=run.joint_torque,
+                disturbance=run.disturbance, q0=run.q0, v0=run.v0, record_every=record_every,
+                meta={**(run.meta or {}), "batch_size": n}, timeout_s=timeout_s, _plan=plans[b])
+        except SimulationError as exc:
+            exc.wall_time_s = time.perf_counter() - t0  # s, how long it ran before it failed
+            return exc
+
+    threads = _default_threads() if threads is None else max(1, int(threads))
+    if threads == 1 or n == 1:
+        out = [one(b) for b in range(n)]
+    else:
+        with ThreadPoolExecutor(min(threads, n), thread_name_prefix="urvm-batch") as pool:
+            out = list(pool.map(one, range(n)))
+    if errors == "raise":
+        for b, item in enumerate(out):
+            if isinstance(item, SimulationError):
+                raise SimulationError(f"batch run {b} failed: {item}", time=getattr(item, "time", None)) from item
     return out

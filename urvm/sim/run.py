@@ -21,6 +21,7 @@ import json
 import math
 import time
 import warnings
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
@@ -38,6 +39,7 @@ from urvm.sim.simulator import check_run_size, simulate
 from urvm.spatial import cross, quat_from_euler_zyx, quat_multiply, quat_to_euler_zyx, quat_to_rotation
 
 __all__ = [
+    "PreparedRun",
     "Progress",
     "StationTracking",
     "TetherDisturbance",
@@ -45,9 +47,11 @@ __all__ = [
     "build_controller",
     "build_plant",
     "controller_model",
+    "finish_run",
     "hinf_info",
     "initial_state",
     "load_scenario_system",
+    "prepare_run",
     "run_scenario",
 ]
 
@@ -306,6 +310,74 @@ def hinf_info(controller) -> dict:
 
 
 # ------------------------------------------------------------------------------ run
+@dataclass
+class PreparedRun:
+    """A run of a scenario turned into the simulator's inputs (:func:`prepare_run`), not yet simulated.
+
+    ``inputs`` are the keyword arguments of :func:`urvm.sim.simulator.simulate` after the
+    system and the duration (controller, actuator, pilot, disturbance, initial state, steps and
+    the run's ``meta``); :func:`run_scenario` is ``prepare_run``, ``simulate`` and
+    :func:`finish_run`, and a batch (:func:`urvm.sim.compiled.simulate_batch`) simulates many
+    prepared runs in one call and finishes each the same way.
+    """
+
+    scenario: Scenario  # with the duration actually simulated
+    controller_name: str  # the run's name (registry name, optionally +ff)
+    plant: object  # System: the true plant
+    inputs: dict  # simulate()'s keyword arguments besides system and duration
+
+
+def prepare_run(scenario: Scenario, controller_name: str, *, make_controller=None,
+                duration: float | None = None) -> PreparedRun:
+    """Build a run's plant, actuator, controller (its design), pilot, disturbance and initial state.
+
+    Parameters and errors as :func:`run_scenario`; the controller's warnings are passed on
+    (and kept in ``meta["controller_warnings"]``).
+    """
+    if duration is not None:
+        scenario = scenario.with_changes(duration=float(duration))
+    plant = build_plant(scenario)
+    actuator = build_actuator(scenario, plant)
+    check_run_size(plant, scenario.duration, scenario.dt, scenario.record_every, actuator.n)  # before any design
+    t0 = time.perf_counter()
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        controller = build_controller(scenario, controller_name, plant, make_controller=make_controller)
+    build_time = time.perf_counter() - t0
+    for w in caught:  # passed on, and kept in the result for the report
+        warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    q0, v0 = initial_state(scenario, plant)
+    disturbance = TetherDisturbance(scenario.tether, scenario.duration, scenario.random_seed) if scenario.tether else None
+    base, feedforward = parse_controller_name(controller_name)
+    meta = {
+        "run": controller_name,
+        "controller_name": base,
+        "feedforward": feedforward,
+        "scenario": scenario_to_dict(scenario),
+        "reference": {"initial": list(scenario.initial.eta), "waypoints": [[w.t, list(w.eta)] for w in scenario.waypoints]},
+        "controller_build_time_s": build_time,
+        "controller_warnings": [f"{w.category.__name__}: {w.message}" for w in caught],
+        "hinf": hinf_info(controller) if "hinf" in base else None,
+        "urvm_version": urvm.__version__,
+    }
+    inputs = dict(dt=scenario.dt, controller=controller, actuator=actuator, joint_torque=_joint_torque(scenario, plant),
+                  disturbance=disturbance, q0=q0, v0=v0, record_every=scenario.record_every, meta=meta)
+    return PreparedRun(scenario=scenario, controller_name=controller_name, plant=plant, inputs=inputs)
+
+
+def finish_run(prepared: PreparedRun, result: Result, *, out_dir=None) -> dict:
+    """The metrics of a simulated run (:func:`urvm.sim.metrics.run_metrics`), and its files in
+    ``out_dir/runs/`` when given (as :func:`run_scenario` writes them)."""
+    metrics = run_metrics(result)
+    if out_dir is not None:
+        name = prepared.controller_name
+        runs = Path(out_dir) / "runs"
+        runs.mkdir(parents=True, exist_ok=True)
+        result.save(runs / f"{name}.npz")
+        (runs / f"{name}.json").write_text(json.dumps(metrics, indent=2) + "\n")
+    return metrics
+
+
 def run_scenario(scenario: Scenario, controller_name: str, *, out_dir=None, progress: Progress | None = None,
                  make_controller=None, duration: float | None = None,
                  timeout_s: float | None = None, engine: str = "python") -> tuple[Result, dict]:
@@ -349,53 +421,9 @@ def run_scenario(scenario: Scenario, controller_name: str, *, out_dir=None, prog
     >>> round(metrics["duration_s"], 2)
     0.2
     """
-    if duration is not None:
-        scenario = scenario.with_changes(duration=float(duration))
-    plant = build_plant(scenario)
-    actuator = build_actuator(scenario, plant)
-    check_run_size(plant, scenario.duration, scenario.dt, scenario.record_every, actuator.n)  # before any design
-    t0 = time.perf_counter()
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        controller = build_controller(scenario, controller_name, plant, make_controller=make_controller)
-    build_time = time.perf_counter() - t0
-    for w in caught:  # passed on, and kept in the result for the report
-        warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
-    q0, v0 = initial_state(scenario, plant)
-    disturbance = TetherDisturbance(scenario.tether, scenario.duration, scenario.random_seed) if scenario.tether else None
-    base, feedforward = parse_controller_name(controller_name)
-    meta = {
-        "run": controller_name,
-        "controller_name": base,
-        "feedforward": feedforward,
-        "scenario": scenario_to_dict(scenario),
-        "reference": {"initial": list(scenario.initial.eta), "waypoints": [[w.t, list(w.eta)] for w in scenario.waypoints]},
-        "controller_build_time_s": build_time,
-        "controller_warnings": [f"{w.category.__name__}: {w.message}" for w in caught],
-        "hinf": hinf_info(controller) if "hinf" in base else None,
-        "urvm_version": urvm.__version__,
-    }
+    prepared = prepare_run(scenario, controller_name, make_controller=make_controller, duration=duration)
+    scenario = prepared.scenario
     sim_progress = None if progress is None else (lambda t, total: progress(t, total, controller_name))
-    result = simulate(
-        plant,
-        scenario.duration,
-        dt=scenario.dt,
-        controller=controller,
-        actuator=actuator,
-        joint_torque=_joint_torque(scenario, plant),
-        disturbance=disturbance,
-        q0=q0,
-        v0=v0,
-        record_every=scenario.record_every,
-        progress=sim_progress,
-        meta=meta,
-        timeout_s=timeout_s,
-        engine=engine,
-    )
-    metrics = run_metrics(result)
-    if out_dir is not None:
-        runs = Path(out_dir) / "runs"
-        runs.mkdir(parents=True, exist_ok=True)
-        result.save(runs / f"{controller_name}.npz")
-        (runs / f"{controller_name}.json").write_text(json.dumps(metrics, indent=2) + "\n")
-    return result, metrics
+    result = simulate(prepared.plant, scenario.duration, **prepared.inputs, progress=sim_progress, timeout_s=timeout_s,
+                      engine=engine)
+    return result, finish_run(prepared, result, out_dir=out_dir)

@@ -34,7 +34,8 @@ TABLE_SCHEMA = "urvm.campaign/1"
 #: Columns every row has, before the varied parameters and the metrics.
 ID_COLUMNS = ("index", "run_id", "sample", "grid_index", "controller")
 #: Columns after the metrics.
-STATUS_COLUMNS = ("status", "error", "wall_s", "design_key", "design_s", "worker", "warnings", "overrides")
+STATUS_COLUMNS = ("status", "error", "wall_s", "design_key", "design_s", "worker", "warnings", "overrides", "engine",
+                  "engine_used")
 
 _AXES = ("x", "y", "z")
 
@@ -94,8 +95,17 @@ def _row(run: RunSpec, fragment: dict) -> dict:
                wall_s=_float(fragment.get("wall_s")), design_key=fragment.get("design_key") or "",
                design_s=_float(fragment.get("design_s")),
                worker=fragment.get("worker") or "", warnings="\n".join(fragment.get("warnings") or ()),
-               overrides=json.dumps(list(run.overrides)))
+               overrides=json.dumps(list(run.overrides)), engine=_engine(fragment),
+               engine_used=fragment.get("engine_used") or "")
     return row
+
+
+def _engine(fragment: dict) -> str:
+    """The engine a run was computed for; a part written before the choice existed: ``python``;
+    a run not computed (lost by the cluster, not run): empty."""
+    if "engine" in fragment:
+        return fragment["engine"] or ""
+    return "python" if "schema" in fragment else ""
 
 
 #: The lock file of a campaign folder (``out_dir/.urvm-campaign.lock``), held while a campaign writes there.

@@ -57,6 +57,7 @@ __all__ = [
     "Variation",
     "DERIVED_KEYS",
     "DISTRIBUTIONS",
+    "ENGINES",
     "CAMPAIGN_SET_KEYS",
     "campaign_from_dict",
     "campaign_to_dict",
@@ -75,6 +76,10 @@ __all__ = [
 
 #: Distributions a variation may follow.
 DISTRIBUTIONS = ("uniform", "normal", "log-uniform")
+#: The simulator's loops a campaign may run on (:func:`urvm.sim.simulator.simulate`'s ``engine``);
+#: the first is the default: a campaign is throughput, and the compiled engine gives the Python
+#: loop's numbers to 1e-9 about five times faster (docs/campaigns.md, "Engine").
+ENGINES = ("compiled", "python")
 #: Keys that are not scenario fields but set one (``current_N``).
 DERIVED_KEYS = ("current.speed", "current.direction")
 
@@ -178,6 +183,7 @@ class Campaign:
     grid: tuple[GridAxis, ...] = ()  # gridded fields (full factorial, crossed with the samples)
     worst_cases: int = 5  # 1, how many worst runs per controller the report lists
     run_timeout_s: float | None = None  # s of wall clock a run's simulation may take (None: no limit); past it the run fails
+    engine: str = "compiled"  # the simulator's loop: "compiled" (batched runs, about 5x faster) or "python" (ENGINES)
     source: str | None = None  # the file the campaign was read from (set by load_campaign)
 
     def __post_init__(self):
@@ -189,6 +195,8 @@ class Campaign:
             raise ScenarioError(f"worst_cases must be >= 0, got {self.worst_cases}")
         if self.run_timeout_s is not None and not (math.isfinite(self.run_timeout_s) and self.run_timeout_s > 0):
             raise ScenarioError(f"run_timeout_s must be a positive number of seconds or null, got {self.run_timeout_s}")
+        if self.engine not in ENGINES:
+            raise ScenarioError(f"engine must be one of {', '.join(ENGINES)}, got {self.engine!r}")
         for name in self.controllers:
             parse_controller_name(name)
         if len(set(self.controllers)) != len(self.controllers):
@@ -443,6 +451,8 @@ def campaign_from_dict(data: dict, *, source=None) -> Campaign:
     if "run_timeout_s" in data:
         value = _number(data["run_timeout_s"], "run_timeout_s", optional=True)
         kw["run_timeout_s"] = None if value is None else float(value)
+    if "engine" in data:
+        kw["engine"] = _string(data["engine"], "engine")
     vary = data.get("vary") or {}
     if isinstance(vary, dict):
         kw["vary"] = tuple(_variation(k, v, f"vary.{k}") for k, v in vary.items())
@@ -498,6 +508,7 @@ def campaign_to_dict(campaign: Campaign) -> dict:
         "grid": {g.key: list(g.values) for g in campaign.grid},
         "worst_cases": campaign.worst_cases,
         "run_timeout_s": campaign.run_timeout_s,
+        "engine": campaign.engine,
     }
 
 
@@ -525,7 +536,8 @@ def _resolve(name_or_path) -> Path:
 
 
 #: Campaign fields a ``key=value`` given to :func:`load_campaign` may set (the rest go to the base scenario).
-CAMPAIGN_SET_KEYS = ("samples", "seed", "controllers", "worst_cases", "run_timeout_s", "scenario", "name", "description")
+CAMPAIGN_SET_KEYS = ("samples", "seed", "controllers", "worst_cases", "run_timeout_s", "engine", "scenario", "name",
+                     "description")
 
 
 def split_overrides(overrides) -> tuple[dict, list[str]]:
