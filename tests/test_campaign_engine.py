@@ -230,7 +230,8 @@ def test_compiled_campaign_agrees_with_python_and_with_runs_alone(cluster, tmp_p
     cols = compiled_df.attrs["metric_columns"]
     for i in range(6):
         for col in cols:
-            assert compiled_df[col].iloc[i] == pytest.approx(python_df[col].iloc[i], rel=1e-9, abs=1e-12), col
+            expected = python_df[col].iloc[i]  # NaN where a run has no such metric (hinf.gamma of smc)
+            assert compiled_df[col].iloc[i] == pytest.approx(expected, rel=1e-9, abs=1e-12, nan_ok=True), col
     # a run of the campaign is that run alone on the compiled engine, bit for bit
     runs = expand_runs(camp)
     for run in (runs[0], runs[1]):
