@@ -30,6 +30,22 @@ cache (``design_hinf_cached``) is emptied before each measurement, here and in t
 so that every measurement does all the work. Other jobs on the machine only add time: read
 the load average printed with the figures.
 
+``--engine compiled|python`` (default ``python`` for this comparison, as before the engine
+choice) is the campaigns' and the bare loop's engine.
+
+**Throughput** (``--throughput``, issue 17's targets): runs per minute of a campaign on a warm
+2-worker local cluster, the runs of 60 s (``--duration``) of the paper scenario, each sample
+its own model error, thruster lag, pilot torque and current (as the shipped ``robustness``):
+
+* (a) ``smc``, ``--smc-runs`` runs (default 256);
+* (b) ``smc+hinf`` with a new H-infinity design per run (the model error differs per sample;
+  ``gains.smc+hinf.synthesis=fast``, the Riccati route), ``--hinf-runs`` runs (default 96);
+
+each ``--repeat`` times (best kept, each with its own seed), with the CPU time per run (this
+process with the scheduler, plus the workers), which does not depend on what else the machine
+runs, and the load average. Example:
+``python -m benchmarks.bench_campaign --throughput --engine compiled --repeat 2``.
+
 Run: ``python -m benchmarks.bench_campaign`` (from the repository root). Like any script that
 starts a local Dask cluster, it must be run as a file with a ``__main__`` guard.
 """
@@ -72,18 +88,96 @@ def workload(duration: float, samples: int, seed: int) -> dict:
     }
 
 
-def warm_up() -> int:
-    """Import what a run needs, load the system and do one synthesis (on a model no run uses)."""
+def warm_up(engine: str = "python") -> int:
+    """Import what a run needs, load the system and do one synthesis (on a model no run uses);
+    with the compiled engine, load its kernels too."""
     warnings.simplefilter("ignore")
     import urvm
     from urvm.control.registry import make_controller
     from urvm.sim.run import run_scenario  # noqa: F401
 
     system = urvm.load_system("paper")
+    system.warm_up()
     model = system.scaled(added_mass=1.77, damping=1.77)
     make_controller("hinf", model, dt=0.02)
+    make_controller("hinf", model, dt=0.02, synthesis="fast")
     make_controller("smc", model, dt=0.02)
+    if engine == "compiled":
+        from urvm.sim.compiled import warm_up as warm_compiled
+
+        warm_compiled()
     return os.getpid()
+
+
+def throughput_workload(kind: str, runs: int, duration: float, seed: int) -> dict:
+    """(a) ``smc`` or (b) ``smc+hinf`` with a new (fast) design per run: ``runs`` samples of the
+    shipped robustness campaign's variations."""
+    from urvm.studies.campaign.spec import load_campaign, campaign_to_dict
+
+    robustness = campaign_to_dict(load_campaign("robustness"))
+    overrides = [f"duration={duration}"]
+    if kind == "smc+hinf":
+        overrides.append("gains.smc+hinf.synthesis=fast")
+    return {"name": f"throughput-{kind}", "scenario": "paper", "overrides": overrides, "controllers": [kind],
+            "samples": runs, "seed": seed, "vary": robustness["vary"]}
+
+
+def throughput(client, data: dict, engine: str) -> dict:
+    """One campaign on the warm cluster: wall, CPU (client + scheduler + workers) and runs/min."""
+    from urvm.studies.campaign.runner import run_campaign
+    from urvm.studies.campaign.spec import campaign_from_dict
+
+    campaign = campaign_from_dict(data)
+    out = Path(tempfile.mkdtemp(prefix="urvm-bench-"))
+    try:
+        client.run(forget_designs)
+        load0 = os.getloadavg()
+        w0, c0 = client.run(time.process_time), time.process_time()
+        t0 = time.perf_counter()
+        df = run_campaign(campaign, out, scheduler=client.scheduler.address, report=False, engine=engine)
+        wall = time.perf_counter() - t0
+        cpu = time.process_time() - c0 + sum(client.run(time.process_time)[w] - w0[w] for w in w0)
+        n = len(df)
+        assert (df["status"] == "ok").all(), df["error"].tolist()[:3]
+        return {"runs": n, "wall_s": wall, "cpu_s": cpu, "runs_per_min": 60 * n / wall, "cpu_ms_per_run": 1000 * cpu / n,
+                "cpu_runs_per_min_per_core": 60 * n / cpu, "batch_size": df.attrs.get("batch_size"),
+                "design_s_median": float(df["design_s"].median()) if "design_s" in df else None,
+                "engine_used": sorted(set(df["engine_used"])), "load_before": load0, "load_after": os.getloadavg()}
+    finally:
+        shutil.rmtree(out, ignore_errors=True)
+
+
+def main_throughput(args) -> dict:
+    import dask
+    from distributed import Client, LocalCluster
+
+    out = {"engine": args.engine, "duration_s": args.duration, "workers": 2, "repeat": args.repeat, "results": {}}
+    with dask.config.set({"distributed.worker.profile.enabled": False}):  # as run_campaign does
+        with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as lc:
+            with Client(lc, set_as_default=False) as client:
+                warm_up(args.engine)
+                client.run(warm_up, args.engine)
+                for kind, runs in (("smc", args.smc_runs), ("smc+hinf", args.hinf_runs)):
+                    trials = []
+                    for rep in range(args.repeat):
+                        r = throughput(client, throughput_workload(kind, runs, args.duration, 100 + rep), args.engine)
+                        trials.append(r)
+                        print(f"  {kind:9s} rep {rep}: {r['runs']} runs in {r['wall_s']:.1f} s = {r['runs_per_min']:.0f} "
+                              f"runs/min, {r['cpu_ms_per_run']:.0f} ms CPU a run (batch {r['batch_size']}), load "
+                              f"{r['load_before'][0]:.1f} -> {r['load_after'][0]:.1f}", flush=True)
+                    out["results"][kind] = {"best": max(trials, key=lambda r: r["runs_per_min"]), "trials": trials}
+    if args.json:
+        print(json.dumps(out, indent=2))
+        return out
+    print(header())
+    print(f"throughput, engine {args.engine}, 2 workers, {args.duration:g} s runs, best of {args.repeat}:")
+    targets = {"smc": 1000, "smc+hinf": 300}
+    for kind, res in out["results"].items():
+        b = res["best"]
+        print(f"  {kind:9s} {b['runs_per_min']:7.0f} runs/min by the wall clock (target >= {targets[kind]}); "
+              f"{b['cpu_ms_per_run']:.0f} ms CPU a run = {2 * b['cpu_runs_per_min_per_core']:.0f} runs/min on 2 free cores; "
+              f"load {b['load_before'][0]:.1f} -> {b['load_after'][0]:.1f}")
+    return out
 
 
 def forget_designs() -> None:
@@ -104,7 +198,7 @@ def bare_loop(campaign) -> tuple[float, float]:
     forget_designs()
     t0, c0 = time.perf_counter(), time.process_time()
     for run in runs:
-        run_scenario(run.scenario, run.controller)
+        run_scenario(run.scenario, run.controller, engine=campaign.engine)
     return time.perf_counter() - t0, time.process_time() - c0
 
 
@@ -145,8 +239,20 @@ def main(argv=None) -> dict:
     parser.add_argument("--samples", type=int, default=6, help="samples (runs = 2 x samples; default 6)")
     parser.add_argument("--repeat", type=int, default=3, help="repetitions, each with its own seed (default 3)")
     parser.add_argument("--json", action="store_true", help="print the figures as JSON")
+    parser.add_argument("--engine", choices=("python", "compiled"), default=None,
+                        help="the runs' engine (default: python for the comparison, compiled with --throughput)")
+    parser.add_argument("--throughput", action="store_true",
+                        help="only the throughput of (a) smc and (b) smc+hinf with a new design per run (60 s runs)")
+    parser.add_argument("--smc-runs", type=int, default=256, help="--throughput: runs of (a) (default 256)")
+    parser.add_argument("--hinf-runs", type=int, default=96, help="--throughput: runs of (b) (default 96)")
     args = parser.parse_args(argv)
     warnings.simplefilter("ignore")
+    if args.throughput:
+        args.engine = args.engine or "compiled"
+        if "--duration" not in (argv if argv is not None else __import__("sys").argv[1:]):
+            args.duration = 60.0
+        return main_throughput(args)
+    args.engine = args.engine or "python"
 
     import dask
     from distributed import Client, LocalCluster
@@ -155,9 +261,10 @@ def main(argv=None) -> dict:
 
     # One seed per repetition; the same campaigns for the bare loop and the clusters (the time
     # of a synthesis depends on the model), and the design caches emptied before each.
-    campaigns = [campaign_from_dict(workload(args.duration, args.samples, seed)) for seed in range(1, args.repeat + 1)]
+    campaigns = [campaign_from_dict({**workload(args.duration, args.samples, seed), "engine": args.engine})
+                 for seed in range(1, args.repeat + 1)]
     n = sum(len(expand_runs(c)) for c in campaigns)
-    warm_up()
+    warm_up(args.engine)
     import pandas  # noqa: F401 - the client's first import of pandas/pyarrow is not a per-run cost
     import pyarrow.parquet  # noqa: F401
 
@@ -173,7 +280,7 @@ def main(argv=None) -> dict:
             lc = stack.enter_context(LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                                   dashboard_address=None))
             clients[workers] = stack.enter_context(Client(lc, set_as_default=False))
-            clients[workers].run(warm_up)
+            clients[workers].run(warm_up, args.engine)
         for c in campaigns:
             w, cp = bare_loop(c)
             t_bare, cpu_bare = t_bare + w, cpu_bare + cp
@@ -184,7 +291,7 @@ def main(argv=None) -> dict:
                 t["cpu_s"] += cp
                 t["inside_tasks_s"] += attrs["inside_tasks_s"]
                 t["designs"] += attrs["designs"]
-    t_cold = cold_start(campaign_from_dict(workload(args.duration, args.samples, 1000)), 2)
+    t_cold = cold_start(campaign_from_dict({**workload(args.duration, args.samples, 1000), "engine": args.engine}), 2)
 
     t1, t2 = timings[1]["wall_s"], timings[2]["wall_s"]
     per_run_bare = t_bare / n
