@@ -21,12 +21,20 @@ How a campaign runs (docs/campaigns.md):
    would (``build_controller``); when it is in, every run of the group is submitted with the
    built controller. Each run works on a deep copy. A synthesis is therefore computed once
    per distinct controller model in the whole cluster, not once per run, and not serially
-   on the client;
-4. each task is submitted with ``retries=2``; a run that fails (diverged, solver error, bad
+   on the client. (With the compiled engine, a design only one run uses is made in that
+   run's batch task instead, by the same function: no round trip through the client;)
+4. **the engine** (the campaign's ``engine``, ``compiled`` by default): with ``python`` every
+   run is a task (:func:`_execute_run`, ``run_scenario``); with ``compiled`` the runs of one
+   :func:`batch_key` go in tasks of :func:`batch_size` runs (:func:`_execute_batch`), each
+   prepared and finished as ``run_scenario`` does and simulated together by one
+   :func:`urvm.sim.compiled.simulate_batch` call, so equal to the run done alone bit for bit.
+   Each run records its ``engine`` and ``engine_used``; a folder holds one engine's runs
+   (:class:`EngineMismatch` otherwise);
+5. each task is submitted with ``retries=2``; a run that fails (diverged, solver error, bad
    gains, past ``run_timeout_s``) is recorded with its error and does not stop the campaign;
    a run lost to the cluster (worker died more often than Dask allows) is recorded as failed
    but not stored, so a rerun retries it;
-5. every finished run is written at once, on the client, as ``parts/<run_id>.json`` (workers
+6. every finished run is written at once, on the client, as ``parts/<run_id>.json`` (workers
    need no shared file system); at the end the parts are assembled into ``results.parquet``
    (one row per run, :mod:`urvm.studies.campaign.results`) and the report is written
    (:mod:`urvm.studies.campaign.report`).
