@@ -241,6 +241,12 @@ def test_compiled_campaign_agrees_with_python_and_with_runs_alone(cluster, tmp_p
     # each part records the engine it was computed for and the one that ran it
     part = json.loads((tmp_path / "c" / "parts" / f"{runs[1].run_id}.json").read_text())
     assert part["engine"] == "compiled" and part["engine_used"] == "compiled"
+    # the report says the engine, and its reproduce commands name it (they give the run's numbers bit for bit)
+    from urvm.studies.campaign.report import write_report
+
+    text = write_report(tmp_path / "c", compiled_df).read_text()
+    assert "* engine: `compiled`" in text
+    assert "--set duration=2 --set model_error.added_mass=" in text and text.count("--engine compiled") >= 2
 
 
 @pytest.mark.dask

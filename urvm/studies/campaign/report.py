@@ -176,7 +176,23 @@ def _numeric(df, col) -> bool:
 def _command(meta: dict, row) -> str:
     from urvm.studies.campaign.spec import reproduce_command
 
-    return reproduce_command(meta.get("scenario_arg") or "paper", row["controller"], json.loads(row["overrides"] or "[]"))
+    command = reproduce_command(meta.get("scenario_arg") or "paper", row["controller"], json.loads(row["overrides"] or "[]"))
+    if row.get("engine") == "compiled":  # the run's own engine, so that the command gives its numbers bit for bit
+        command += " --engine compiled"
+    return command
+
+
+def _engines(df) -> str:
+    """``compiled`` / ``python``, and how many runs fell back to the Python loop."""
+    if "engine" not in df:
+        return "python"
+    asked = sorted(set(df["engine"]) - {""}) or ["none (no run computed)"]
+    text = ", ".join(f"`{e}`" for e in asked)
+    if "engine_used" in df:
+        fell = int(((df["engine"] == "compiled") & (df["engine_used"] == "python")).sum())
+        if fell:
+            text += f" ({fell} runs the compiled engine cannot run went to the python loop; see their warnings)"
+    return text
 
 
 def write_report(out_dir, table=None) -> Path:
@@ -212,6 +228,7 @@ def write_report(out_dir, table=None) -> Path:
         f"* controllers: {', '.join(f'`{c}`' for c in controllers)}",
         f"* runs: {len(df)} ({len(ok)} ok, {len(failed)} failed) = {n_cases} cases x {len(controllers)} controllers; "
         f"{camp.get('samples', '?')} samples, seed {camp.get('seed', '?')}",
+        f"* engine: {_engines(df)}",
         f"* table: `results.parquet` (one row per run; schema in docs/campaigns.md), urvm {meta.get('urvm_version', '?')}",
         "",
     ]
