@@ -246,7 +246,8 @@ def test_compiled_campaign_agrees_with_python_and_with_runs_alone(cluster, tmp_p
 
     text = write_report(tmp_path / "c", compiled_df).read_text()
     assert "* engine: `compiled`" in text
-    assert "--set duration=2 --set model_error.added_mass=" in text and text.count("--engine compiled") >= 2
+    assert "urvm simulate --scenario paper --controller smc --set duration=2 --set " in text
+    assert text.count("--engine compiled") >= 2
 
 
 @pytest.mark.dask
