@@ -136,6 +136,24 @@ def test_a_batched_run_equals_the_same_run_alone_bit_for_bit():
                 assert row["hinf"]["gamma"] == result.meta["hinf"]["gamma"]
 
 
+def test_a_new_fast_design_per_run_then_one_batch():
+    """smc+hinf with the Riccati synthesis and a model error per sample: each run its own design,
+    made in the batch task before the batch is simulated; each run equal to itself alone."""
+    from urvm.studies.campaign.runner import _execute_batch, flatten_metrics
+
+    camp = campaign_from_dict(small(controllers=["smc+hinf"], samples=2,
+                                    overrides=["duration=2", "gains.smc+hinf.synthesis=fast"]))
+    runs = expand_runs(camp)
+    rows = _execute_batch(items_of(runs), None)
+    assert len({row["design_key"] for row in rows}) == 2  # a new design per run
+    for run, row in zip(runs, rows):
+        assert row["status"] == "ok" and row["batch_size"] == 2, row["error"]
+        result, metrics = alone(run)
+        assert result.meta["scenario"]["gains"]["smc+hinf"]["synthesis"] == "fast"
+        assert flatten_metrics(row["metrics"]) == flatten_metrics(metrics)
+        assert row["hinf"]["gamma"] == result.meta["hinf"]["gamma"]
+
+
 def test_a_diverged_or_timed_out_run_fails_alone_in_its_batch():
     """A run that leaves the physical bounds (500 m/s: the drag blows the first step up), one past
     its budget and two refused by their gains:
