@@ -2,7 +2,8 @@
 
 * :mod:`urvm.studies.campaign.spec` -- the typed campaign file (:class:`Campaign`), seeds, the run list;
 * :mod:`urvm.studies.campaign.runner` -- :func:`run_campaign` (local or remote Dask cluster, resume,
-  H-infinity designs shared per controller model, ``results.parquet``);
+  H-infinity designs shared per controller model, the compiled engine's runs in batches,
+  ``results.parquet``);
 * :mod:`urvm.studies.campaign.results` -- the part files and ``results.parquet`` (written by the
   runner, read by the report);
 * :mod:`urvm.studies.campaign.report` -- ``report.md`` with distributions, worst cases and sensitivities.
