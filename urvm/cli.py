@@ -372,6 +372,17 @@ def _reading_list(text: str):
 
 
 def cmd_reproduce(args) -> int:
+    if not args.list_readings:
+        check_out_dir(args.out)
+    bar = ProgressBar("reproduce", enabled=not args.quiet and not args.json and not args.list_readings)
+    bar(0, 1, "loading urvm")  # within the first second: the libraries below take one or two
+    try:
+        return _reproduce(args, bar)
+    finally:
+        bar.close()
+
+
+def _reproduce(args, bar) -> int:
     from urvm.studies.readings import get_reading, list_readings, reading_overrides
     from urvm.studies.reproduce import AUTO_READING, reproduce, resolve_reading
 
@@ -379,13 +390,12 @@ def cmd_reproduce(args) -> int:
         for name in list_readings():
             print(f"{name}: {get_reading(name).description}")
         return 0
-    check_out_dir(args.out)
     reading = resolve_reading(args.reading or AUTO_READING, args.scenario, args.set or [])
     scenario = _load_scenario(args.scenario, (reading_overrides(reading) if reading else []) + (args.set or []), args.duration)
     replay = {"all": list(scenario.controllers), "reference": True, "none": None}[args.replay]
     given = _system_given(args)  # the scenario's system replaced by the command line's: pass the scenario itself
     summary = reproduce(
-        Path(args.out), duration=args.duration, progress=ProgressBar("reproduce", enabled=not args.quiet and not args.json),
+        Path(args.out), duration=args.duration, progress=bar,
         replay=replay, scenario=_scenario_with_cli_system(scenario, args) if given else args.scenario,
         overrides=() if given else args.set or (), workers=args.workers, scheduler=args.scheduler,
         reading=reading, readings=args.readings,

@@ -103,6 +103,7 @@ class CouplingFeedforward:
         self.name = getattr(controller, "name", type(controller).__name__) + "+ff"
         self.last_coupling = np.zeros(6)
         self._predictor = self.model_system.predictor()
+        self._predictor.warm_up(predict=True)  # its kernels compiled (or loaded) now, not inside a timed run
 
     def design_report(self) -> dict:
         """The base controller's report, with ``feedforward`` True."""

@@ -46,6 +46,7 @@ prismatic (aligned, unaligned) joints below it; another joint type raises ``Mode
 from __future__ import annotations
 
 import sys
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -71,28 +72,66 @@ _KINDS = {
 _kernels = None
 
 
+def _print_notice(text: str) -> None:
+    print(text, file=sys.stderr, flush=True)
+
+
+#: Who hears that the kernels are about to be compiled: ``notice(text)``; by default a line on
+#: stderr. A study that shows its own progress line replaces it (:func:`compile_notices`).
+_notice = _print_notice
+
+#: What :meth:`CouplingPredictor.warm_up` compiles, by group: the plant's kernels (every
+#: simulation: the forward dynamics with the fluid's share, and the bodies' hydrodynamic forces
+#: for the junction wrench), the predictor's (the controllers that predict the coupling: the
+#: feedforward) and the batch predictor (benchmarks and batch users).
+KERNEL_GROUPS = {
+    "plant": ("mass_and_bias", "forward_dynamics", "body_forces"),
+    "predict": ("predict",),
+    "batch": ("predict_batch",),
+}
+
+
+@contextmanager
+def compile_notices(notice):
+    """Within the block, ``notice(text)`` hears that the kernels are about to be compiled
+    (instead of a line on stderr): a study that shows its own progress line says it there."""
+    global _notice
+    previous, _notice = _notice, notice
+    try:
+        yield
+    finally:
+        _notice = previous
+
+
 def _compile():
-    """The numba kernels module; numba compiles each kernel on its first call (about 20 s in
-    all on the machine of docs/benchmarks.md, once after installing) and caches it beside the
-    source, so later processes load it in a fraction of a second."""
+    """The numba kernels module; numba compiles each kernel on its first call (about 15 s of
+    CPU for the plant's, once after installing) and caches it beside the source, so later
+    processes load it in a fraction of a second."""
     global _kernels
     if _kernels is None:
         import urvm.dynamics._aba_kernel as _aba_kernel
 
-        if not _cached(_aba_kernel):
-            print("urvm: compiling the dynamics kernels (first use after installing, about 20 s; cached afterwards)",
-                  file=sys.stderr, flush=True)
+        if not numba_cached(_aba_kernel):
+            _notice("urvm: compiling the dynamics kernels (first use after installing, about 15 s; cached afterwards)")
         _kernels = _aba_kernel
     return _kernels
 
 
-def _cached(module) -> bool:
+def numba_cached(module, names=("forward_dynamics",)) -> bool:
     """Whether numba's cache (wherever numba put it: beside the source, or the user-wide cache
-    when the package folder is read-only) holds the plant's kernel."""
+    when the package folder is read-only) holds the kernels ``names`` of ``module``."""
     try:
-        return Path(module.forward_dynamics._cache._cache_file._index_path).is_file()
+        return all(Path(getattr(module, n)._cache._cache_file._index_path).is_file() for n in names)
     except AttributeError:  # another numba: say nothing rather than something wrong
         return True
+
+
+def kernels_cached(groups=("plant",)) -> bool:
+    """Whether a warm-up of ``groups`` (:data:`KERNEL_GROUPS`) loads every kernel from numba's
+    cache rather than compiling one (imports the kernels' module, compiles nothing)."""
+    import urvm.dynamics._aba_kernel as _aba_kernel
+
+    return numba_cached(_aba_kernel, [n for g in groups for n in KERNEL_GROUPS[g]])
 
 
 class CouplingPredictor:
@@ -205,15 +244,21 @@ class CouplingPredictor:
         self.__dict__.update(state)
         self._kernels = _compile()
 
-    def warm_up(self, batch: bool = False) -> None:
-        """Call the kernels once, so that each is compiled (or loaded from the cache) now: before
-        a timed run, or before worker processes fork. ``batch``: also :meth:`predict_batch`'s
-        (its own 13 s of compilation, cold; only the benchmarks and batch users need it)."""
+    def warm_up(self, batch: bool = False, *, predict: bool = False) -> None:
+        """Call the plant's kernels once (:data:`KERNEL_GROUPS`), so that each is compiled (or
+        loaded from the cache) now: before a timed run, or before worker processes fork.
+
+        Only what a simulation uses: the plant's kernels. ``predict``: also :meth:`predict`'s
+        (the coupling prediction of a feedforward; about 7 s of CPU cold); ``batch``: also
+        :meth:`predict_batch`'s (about 8 s more cold; only the benchmarks and batch users need
+        it). A kernel not warmed compiles (or loads) on its first call.
+        """
         q, v = pin.neutral(self.system.model), np.zeros(self.nv)
-        self.predict(q, v, v)
-        self.predict_hybrid(q, v, v[:6], v[6:])
-        if self.n_arms:
-            self.predict_feedforward(q, v, v[:6], v[6:])
+        if predict or batch:
+            self.predict(q, v, v)
+            self.predict_hybrid(q, v, v[:6], v[6:])
+            if self.n_arms:
+                self.predict_feedforward(q, v, v[:6], v[6:])
         if batch:
             self.predict_batch(q[None], v[None], v[None])
         self.hydro_forces(q, v, v)

@@ -28,6 +28,7 @@ identical to a serial run.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import time
@@ -44,7 +45,7 @@ from urvm.sim.run import Progress, build_plant, run_scenario
 from urvm.sim.scenario import Scenario, load_scenario, parse_controller_name, scenario_to_dict
 from urvm.studies.executor import open_executor, report
 from urvm.studies.output import figure_dir, write_json, write_report
-from urvm.studies.progress import StagedProgress, prefixed
+from urvm.studies.progress import StagedProgress, prefixed, ticking
 from urvm.studies.readings import get_reading, list_readings, reading_overrides, reading_rows
 from urvm.studies.reproduce_report import CLAIMS, PAPER, SUMMARY_SCHEMA, headline, render_report  # noqa: F401 (re-exported)
 
@@ -141,14 +142,18 @@ def design_key(sc: Scenario, name: str) -> str | None:
 
 
 def _execute(jobs, out_dir, progress: StagedProgress, make_controller, workers, scheduler=None, figure_runs=(),
-             warm=None) -> tuple[dict, dict]:
-    """Every run, then the figures of the selected reading: ``(uid -> (name, metrics, meta), figure key -> file)``.
+             warm=None, replays=(), replay_scenario=None) -> tuple[dict, dict, dict]:
+    """Every run, the figures and the replays of the selected reading:
+    ``(uid -> (name, metrics, meta), figure key -> file, run -> replay file)``.
 
-    ``jobs``: ``(uid, scenario, name, out_dir, prefix)``, each run once. With ``workers > 1`` both
-    go to the study's executor (:mod:`urvm.studies.executor`): the runs that share an H-infinity
-    design as one task (:func:`design_key`), longest first, then the two figure groups side by
-    side; with one worker, the runs in order in this process and the figures in one go. Each
-    run is the same computation either way.
+    ``jobs``: ``(uid, scenario, name, out_dir, prefix)``, each run once; ``figure_runs``: the
+    selected reading's runs (their uid is their name). With ``workers > 1`` everything goes to
+    the study's executor (:mod:`urvm.studies.executor`): the runs that share an H-infinity
+    design as one task (:func:`design_key`), longest first; a replay as soon as its run is in,
+    and each figure as soon as the runs it draws are in (:func:`figure_needs`), so a worker
+    whose runs are done draws while the other still synthesizes. With one worker, the same
+    tasks in this process, one after the other. Each run, figure and replay is the same
+    computation either way.
     """
     serial = (workers <= 1 or len(jobs) <= 1) and not scheduler
     relay = progress.progress is not None
@@ -162,26 +167,89 @@ def _execute(jobs, out_dir, progress: StagedProgress, make_controller, workers, 
         def cost(group):
             return sum(2.0 * ("hinf" in j[2]) + 1.0 * j[2].endswith("+ff") + 0.5 * ("smc" in j[2]) + 1.0 for j in group)
         tasks.sort(key=lambda g: -cost(g))
-    done, figures = {}, {}
+    figure_runs = list(figure_runs)
+    needs = figure_needs(figure_runs) if figure_runs else {}
+    waiting_figures, waiting_replays = dict(needs), list(replays)
+    done, figures, replay_files = {}, {}, {}
+    if serial and warm is not None:
+        warm()  # the inline executor calls no warm-up: here, so that compiling shows its line too
+        warm = None
     with open_executor(1 if serial else workers, scheduler=scheduler, on_report=progress.run if relay else None,
                        warm=warm) as ex:
-        pending = [ex.submit(_run_group, group, make_controller, relay) for group in tasks]
-        for fut in ex.as_completed(pending):
-            for uid, name, m, meta in fut.result():  # a worker's exception is raised here
-                done[uid] = (name, m, meta)
-                progress.finished(uid)  # its last report may still be in the queue's feeder thread
-        if figure_runs:
-            progress.stage("figures", False)
-            for fut in [ex.submit(_figures_job, str(out_dir), list(figure_runs), keys)
-                        for keys in ((None,) if serial else _FIGURE_GROUPS)]:
-                figures.update(fut.result())
-            progress.stage("figures", True)
+        pending = {ex.submit(_run_group, group, make_controller, relay): ("runs", None) for group in tasks}
+
+        def submit_ready(all_runs_in: bool) -> None:
+            ran = {n for n in figure_runs if n in done}
+            diverged = {n for n in ran if done[n][1] is None}
+            for key, need in list(waiting_figures.items()):
+                if not set(need) <= ran:
+                    continue
+                if set(need) & diverged:  # drawn from whatever runs exist, as write_figures picks them
+                    if not all_runs_in:
+                        continue
+                    need = figure_runs
+                if len(waiting_figures) == len(needs):
+                    progress.stage("figures", False)
+                del waiting_figures[key]
+                pending[ex.submit(_figures_job, str(out_dir), list(need), (key,))] = ("figure", key)
+            for name in [n for n in waiting_replays if n in ran]:
+                waiting_replays.remove(name)
+                if name in diverged:  # a diverged run has no result to replay
+                    continue
+                progress.stage(f"replay {name}", False)
+                pending[ex.submit(_replay_job, replay_scenario, str(out_dir), name)] = ("replay", name)
+
+        while pending:
+            completed, _ = ex.wait(pending)
+            for fut in completed:
+                kind, what = pending.pop(fut)
+                if kind == "runs":
+                    for uid, name, m, meta in fut.result():  # a worker's exception is raised here
+                        done[uid] = (name, m, meta)
+                        progress.finished(uid)  # its last report may still be in the queue's feeder thread
+                elif kind == "figure":
+                    figures.update(fut.result())
+                    progress.say(f"figure {what}")
+                    if not waiting_figures and not any(k == "figure" for k, _ in pending.values()):
+                        progress.stage("figures", True)
+                else:
+                    replay_files[what] = fut.result()
+                    progress.stage(f"replay {what}", True)
+            submit_ready(all_runs_in=not any(k == "runs" for k, _ in pending.values()))
+        ex.drain()
     order_keys = [k for group in _FIGURE_GROUPS for k in group]
-    return done, {k: figures[k] for k in order_keys if k in figures}
+    return (done, {k: figures[k] for k in order_keys if k in figures},
+            {n: replay_files[n] for n in replays if n in replay_files})
 
 
-#: Figures drawn together in one worker (two groups of about equal cost).
+#: The paper's figures, in the order of the summary.
 _FIGURE_GROUPS = (("fig4", "fig5", "fig6"), ("fig7", "fig9", "fig10"))
+
+
+def figure_needs(names) -> dict[str, list[str]]:
+    """The runs each figure draws (:func:`urvm.viz.figures.write_figures`), for the runs ``names``.
+
+    Fig. 4 and 5 draw ``smc`` (else every controlled run: write_figures picks the first), Fig. 6
+    ``none`` and those, Fig. 7 ``hinf``, Fig. 9 ``smc+hinf``, Fig. 10 every controlled run. A
+    figure whose run is not among ``names`` is not drawn and not listed.
+
+    >>> figure_needs(["none", "smc", "hinf"])["fig6"]
+    ['none', 'smc']
+    """
+    names = list(names)
+    controlled = [n for n in names if n != "none"]
+    main = ["smc"] if "smc" in names else controlled
+    out = {}
+    if main:
+        out["fig4"] = out["fig5"] = main
+        if "none" in names:
+            out["fig6"] = ["none"] + main
+    for key, run in (("fig7", "hinf"), ("fig9", "smc+hinf")):
+        if run in names:
+            out[key] = [run]
+    if controlled:
+        out["fig10"] = controlled
+    return {k: list(v) for k, v in out.items()}
 
 
 def _figures_job(out_dir: str, names: list[str], keys) -> dict[str, str]:
@@ -194,26 +262,77 @@ def _figures_job(out_dir: str, names: list[str], keys) -> dict[str, str]:
     return {k: f"figures/{f}" for k, f in written.items()}
 
 
-def _prewarm(scenarios, names, make_controller) -> None:
-    """Import the controllers' libraries and build the plants once, before the workers fork.
+def _replay_job(sc: Scenario, out_dir: str, name: str) -> str:
+    """Write ``replays/<name>.html`` of the saved run ``name`` (in a worker or in this process);
+    returns its path relative to ``out_dir``."""
+    from urvm.viz import record_replay  # meshcat sits behind urvm.viz
 
-    Forked workers inherit them (module imports and the model cache), instead of each paying
-    for them. It changes no number: the model is built by the same code from the same files.
+    out = Path(out_dir)
+    path = out / "replays" / f"{name}.html"
+    record_replay(build_plant(sc), Result.load(out / "runs" / f"{name}.npz"), path, title=f"{sc.name}: {name}")
+    return str(path.relative_to(out))
+
+
+def _smc_runs(names) -> list[str]:
+    return [n for n in names if parse_controller_name(n)[0] == "smc"]
+
+
+def _prewarm(scenarios, names, make_controller, say=None) -> None:
+    """Compile (or load) the kernels the runs use and import the controllers' libraries, once,
+    before the workers fork.
+
+    Forked workers inherit them (the compiled kernels, module imports and the model cache),
+    instead of each paying for them. Only what the runs call is compiled: the plant's kernels,
+    the sliding-mode step when a run is ``smc``, the coupling predictor when one has a
+    feedforward (:data:`urvm.dynamics.articulated.KERNEL_GROUPS`). ``say(note)``: where a
+    line that moves goes meanwhile, saying which kernels numba compiles and for how long
+    (:func:`urvm.studies.progress.ticking`; None: the kernels' own one line on stderr). It
+    changes no number: the model is built by the same code from the same files.
     """
-    systems = set()
-    for sc in scenarios:
-        if sc.system not in systems:
-            systems.add(sc.system)
-            build_plant(sc).warm_up()  # the compiled kernels, in memory before the fork
-    if make_controller is None and any(n != "none" for n in names):
-        import urvm.control.registry  # noqa: F401
-        if any("hinf" in n for n in names):
-            import cvxpy  # noqa: F401  (imported lazily by the synthesis otherwise, once per worker)
+    from urvm.dynamics import articulated
 
-            import urvm.control.combined  # noqa: F401
-            import urvm.control.hinf.controller  # noqa: F401
-        if any(n.endswith("+ff") for n in names):
-            import urvm.control.feedforward  # noqa: F401
+    feedforward = any(parse_controller_name(n)[1] for n in names)
+    groups = ("plant", "predict") if feedforward else ("plant",)
+    notices = articulated.compile_notices(lambda text: None) if say is not None else contextlib.nullcontext()
+    with notices, ticking(say, "loading the kernels") as ticker:
+        systems = set()
+        for sc in scenarios:
+            if sc.system not in systems:
+                systems.add(sc.system)
+                plant = build_plant(sc)
+                if not articulated.kernels_cached(groups):
+                    ticker.note = ("compiling the dynamics kernels" + (" and the coupling predictor" if feedforward else "")
+                                   + " (first run after installing; cached afterwards)")
+                plant.warm_up()
+                if feedforward:
+                    plant.predictor().warm_up(predict=True)
+        if make_controller is None and _smc_runs(names):
+            _warm_smc(scenarios[0], _smc_runs(names)[0], ticker)
+        if make_controller is None and any(n != "none" for n in names):
+            ticker.note = "loading the controllers' libraries"
+            import urvm.control.registry  # noqa: F401
+            if any("hinf" in n for n in names):
+                import cvxpy  # noqa: F401  (imported lazily by the synthesis otherwise, once per worker)
+
+                import urvm.control.combined  # noqa: F401
+                import urvm.control.hinf.controller  # noqa: F401
+
+
+def _warm_smc(sc: Scenario, name: str, ticker) -> None:
+    """One step of the sliding-mode controller of run ``name``: its compiled step
+    (urvm/control/_smc_kernel.py) compiled or loaded now, before the workers fork."""
+    from urvm.control import _smc_kernel
+    from urvm.dynamics.articulated import numba_cached
+    from urvm.sim.run import build_controller
+    from urvm.sim.simulator import measure
+
+    plant = build_plant(sc)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        controller = build_controller(sc, name, plant)
+    if not numba_cached(_smc_kernel, ("smc_step",)):
+        ticker.note = "compiling the sliding-mode kernel (first run after installing; cached afterwards)"
+    controller.step(measure(0.0, plant.neutral(), np.zeros(plant.nv), np.zeros(plant.n_joints)))
 
 
 # ------------------------------------------------------------------------------ machine
@@ -331,8 +450,11 @@ def reproduce(out_dir, *, duration: float | None = None, progress: Progress | No
             where[(r, n)] = first_of[key]
     overall = StagedProgress(progress, [j[0] for j in jobs], sc.duration,
                              ["figures"] + [f"replay {n}" for n in replays] + ["report"])
-    done, figures = _execute(jobs, out, overall, make_controller, workers, scheduler, figure_runs=names,
-                             warm=lambda: _prewarm(list(scenarios.values()), [j[2] for j in jobs], make_controller))
+    overall.say("starting")
+    say = overall.say if progress is not None else None
+    done, figures, replay_files = _execute(
+        jobs, out, overall, make_controller, workers, scheduler, figure_runs=names, replays=replays, replay_scenario=sc,
+        warm=lambda: _prewarm(list(scenarios.values()), [j[2] for j in jobs], make_controller, say))
     all_metrics = {n: done[where[(names_r[0], n)][0]][1] for n in names}
     metas = {n: done[where[(names_r[0], n)][0]][2] for n in names}
     metrics = {n: m for n, m in all_metrics.items() if m is not None}  # a diverged run has none
@@ -342,17 +464,6 @@ def reproduce(out_dir, *, duration: float | None = None, progress: Progress | No
     hinf = _hinf_summary(results)
     if hinf.get("from_run") == "hinf" and (metas.get("hinf") or {}).get("hinf"):
         hinf.update({k: v for k, v in metas["hinf"]["hinf"].items() if k.startswith("loop_")})
-    replay_files = {}
-    if replays:
-        from urvm.viz import record_replay  # meshcat sits behind urvm.viz
-
-        system = build_plant(sc)
-        for name in replays:
-            overall.stage(f"replay {name}", False)
-            path = out / "replays" / f"{name}.html"
-            record_replay(system, results[name], path, title=f"{sc.name}: {name}")
-            replay_files[name] = str(path.relative_to(out))
-            overall.stage(f"replay {name}", True)
 
     table = []
     for r in names_r:
