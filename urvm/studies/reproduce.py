@@ -301,8 +301,7 @@ def _prewarm(scenarios, names, make_controller, say=None) -> None:
                 systems.add(sc.system)
                 plant = build_plant(sc)
                 if not articulated.kernels_cached(groups):
-                    ticker.note = ("compiling the dynamics kernels" + (" and the coupling predictor" if feedforward else "")
-                                   + " (first run after installing; cached afterwards)")
+                    ticker.note = "compiling the dynamics kernels" + (" and the predictor" if feedforward else "") + " (once after installing)"
                 plant.warm_up()
                 if feedforward:
                     plant.predictor().warm_up(predict=True)
@@ -331,7 +330,7 @@ def _warm_smc(sc: Scenario, name: str, ticker) -> None:
         warnings.simplefilter("ignore")
         controller = build_controller(sc, name, plant)
     if not numba_cached(_smc_kernel, ("smc_step",)):
-        ticker.note = "compiling the sliding-mode kernel (first run after installing; cached afterwards)"
+        ticker.note = "compiling the sliding-mode kernel (once after installing)"
     controller.step(measure(0.0, plant.neutral(), np.zeros(plant.nv), np.zeros(plant.n_joints)))
 
 
