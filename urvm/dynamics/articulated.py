@@ -244,30 +244,39 @@ class CouplingPredictor:
         self.__dict__.update(state)
         self._kernels = _compile()
 
-    def warm_up(self, batch: bool = False, *, predict: bool = False) -> None:
+    def warm_up(self, batch: bool = False, *, predict: bool = False, kernels=None) -> None:
         """Call the plant's kernels once (:data:`KERNEL_GROUPS`), so that each is compiled (or
         loaded from the cache) now: before a timed run, or before worker processes fork.
 
         Only what a simulation uses: the plant's kernels. ``predict``: also :meth:`predict`'s
         (the coupling prediction of a feedforward; about 7 s of CPU cold); ``batch``: also
         :meth:`predict_batch`'s (about 8 s more cold; only the benchmarks and batch users need
-        it). A kernel not warmed compiles (or loads) on its first call.
+        it). ``kernels``: exactly these kernels (names of :data:`KERNEL_GROUPS`), in this
+        order, instead. A kernel not warmed compiles (or loads) on its first call.
         """
+        if kernels is None:
+            kernels = (KERNEL_GROUPS["predict"] if predict or batch else ()) + (KERNEL_GROUPS["batch"] if batch else ()) \
+                + KERNEL_GROUPS["plant"]
         q, v = pin.neutral(self.system.model), np.zeros(self.nv)
-        if predict or batch:
-            self.predict(q, v, v)
-            self.predict_hybrid(q, v, v[:6], v[6:])
-            if self.n_arms:
-                self.predict_feedforward(q, v, v[:6], v[6:])
-        if batch:
-            self.predict_batch(q[None], v[None], v[None])
-        self.hydro_forces(q, v, v)
-        M = np.zeros((self.nv, self.nv))
-        self.fluid_terms(q, v, M, v.copy())
-        model = self.system.model
-        data = model.createData()  # the arrays exactly as the plant passes them (same numba signature)
-        kernel, args = self.plant_forward_dynamics_kernel()
-        kernel(*args, q, v, v, pin.crba(model, data, q), pin.nonLinearEffects(model, data, q, v), np.empty(self.nv))
+        for name in kernels:
+            if name == "predict":
+                self.predict(q, v, v)
+                self.predict_hybrid(q, v, v[:6], v[6:])
+                if self.n_arms:
+                    self.predict_feedforward(q, v, v[:6], v[6:])
+            elif name == "predict_batch":
+                self.predict_batch(q[None], v[None], v[None])
+            elif name == "body_forces":
+                self.hydro_forces(q, v, v)
+            elif name == "mass_and_bias":
+                self.fluid_terms(q, v, np.zeros((self.nv, self.nv)), v.copy())
+            elif name == "forward_dynamics":
+                model = self.system.model
+                data = model.createData()  # the arrays exactly as the plant passes them (same numba signature)
+                kernel, args = self.plant_forward_dynamics_kernel()
+                kernel(*args, q, v, v, pin.crba(model, data, q), pin.nonLinearEffects(model, data, q, v), np.empty(self.nv))
+            else:
+                raise ValueError(f"no kernel {name!r}; the kernels: {[k for g in KERNEL_GROUPS.values() for k in g]}")
 
     # ----------------------------------------------------------------- one state
     def _state(self, q, v, tau, n_tau):

@@ -31,6 +31,7 @@ from __future__ import annotations
 import contextlib
 import json
 import math
+import os
 import time
 import warnings
 from pathlib import Path
@@ -277,7 +278,7 @@ def _smc_runs(names) -> list[str]:
     return [n for n in names if parse_controller_name(n)[0] == "smc"]
 
 
-def _prewarm(scenarios, names, make_controller, say=None) -> None:
+def _prewarm(scenarios, names, make_controller, say=None, parallel: bool = False) -> None:
     """Compile (or load) the kernels the runs use and import the controllers' libraries, once,
     before the workers fork.
 
@@ -286,14 +287,21 @@ def _prewarm(scenarios, names, make_controller, say=None) -> None:
     the sliding-mode step when a run is ``smc``, the coupling predictor when one has a
     feedforward (:data:`urvm.dynamics.articulated.KERNEL_GROUPS`). ``say(note)``: where a
     line that moves goes meanwhile, saying which kernels numba compiles and for how long
-    (:func:`urvm.studies.progress.ticking`; None: the kernels' own one line on stderr). It
-    changes no number: the model is built by the same code from the same files.
+    (:func:`urvm.studies.progress.ticking`; None: the kernels' own one line on stderr).
+    ``parallel``: when the kernels must be compiled, a second process compiles the bodies'
+    forces and the SMC step while this one compiles the forward dynamics (numba's cache on
+    disk is shared; each then loads what the other wrote). It changes no number: the model is
+    built by the same code from the same files, the kernels from the same source.
     """
     from urvm.dynamics import articulated
 
     feedforward = any(parse_controller_name(n)[1] for n in names)
     groups = ("plant", "predict") if feedforward else ("plant",)
+    smc = _smc_runs(names) if make_controller is None else []
     notices = articulated.compile_notices(lambda text: None) if say is not None else contextlib.nullcontext()
+    cold = not articulated.kernels_cached(groups)
+    # forked before the ticker's thread starts (a fork copies no thread, nor a lock one holds)
+    helper = _compile_beside(scenarios[0], smc[0] if smc else None) if parallel and cold else None
     with notices, ticking(say, "loading the kernels") as ticker:
         systems = set()
         for sc in scenarios:
@@ -301,12 +309,20 @@ def _prewarm(scenarios, names, make_controller, say=None) -> None:
                 systems.add(sc.system)
                 plant = build_plant(sc)
                 if not articulated.kernels_cached(groups):
-                    ticker.note = "compiling the dynamics kernels" + (" and the predictor" if feedforward else "") + " (once after installing)"
-                plant.warm_up()
+                    ticker.note = ("compiling the dynamics kernels" + (" and the predictor" if feedforward else "")
+                                   + (" in two processes" if helper else "") + " (once after installing)")
+                try:
+                    # the other process compiles the bodies' forces (and the SMC step): here the rest
+                    plant.predictor().warm_up(kernels=("mass_and_bias", "forward_dynamics"))
+                finally:
+                    if helper is not None:
+                        helper.join()
+                        helper = None
+                plant.warm_up()  # what the other process compiled, loaded from the cache
                 if feedforward:
                     plant.predictor().warm_up(predict=True)
-        if make_controller is None and _smc_runs(names):
-            _warm_smc(scenarios[0], _smc_runs(names)[0], ticker)
+        if smc:
+            _warm_smc(scenarios[0], smc[0], ticker)
         if make_controller is None and any(n != "none" for n in names):
             ticker.note = "loading the controllers' libraries"
             import urvm.control.registry  # noqa: F401
@@ -329,9 +345,44 @@ def _warm_smc(sc: Scenario, name: str, ticker) -> None:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         controller = build_controller(sc, name, plant)
-    if not numba_cached(_smc_kernel, ("smc_step",)):
+    if ticker is not None and not numba_cached(_smc_kernel, ("smc_step",)):
         ticker.note = "compiling the sliding-mode kernel (once after installing)"
     controller.step(measure(0.0, plant.neutral(), np.zeros(plant.nv), np.zeros(plant.n_joints)))
+
+
+def _compile_beside(sc: Scenario, smc_name: str | None):
+    """A forked process that compiles the plant's ``body_forces`` kernel (and, with
+    ``smc_name``, the sliding-mode step) into numba's cache while this process compiles the
+    others; None where processes cannot be forked. Its failure costs time, never a number:
+    whatever it did not cache, this process compiles."""
+    import multiprocessing as mp
+
+    if "fork" not in mp.get_all_start_methods():
+        return None
+    proc = mp.get_context("fork").Process(target=_compile_job, args=(sc, smc_name), name="urvm-compile", daemon=True)
+    proc.start()
+    return proc
+
+
+def _compile_job(sc: Scenario, smc_name: str | None) -> None:
+    from urvm.dynamics.articulated import compile_notices
+
+    with compile_notices(lambda text: None):  # the study's line says it
+        build_plant(sc).predictor().warm_up(kernels=("body_forces",))
+        if smc_name is not None:
+            _warm_smc(sc, smc_name, None)
+
+
+def _spare_core() -> bool:
+    """Whether a second compiling process would have a core of its own: more than one core,
+    and a load average (the last minute) that leaves one free. On a busy machine the second
+    process's extra CPU (the kernels' shared helpers compiled twice) would only slow both."""
+    n = os.cpu_count() or 1
+    try:
+        load = os.getloadavg()[0]
+    except (AttributeError, OSError):
+        return False
+    return n > 1 and load <= n - 1
 
 
 # ------------------------------------------------------------------------------ machine
@@ -453,7 +504,8 @@ def reproduce(out_dir, *, duration: float | None = None, progress: Progress | No
     say = overall.say if progress is not None else None
     done, figures, replay_files = _execute(
         jobs, out, overall, make_controller, workers, scheduler, figure_runs=names, replays=replays, replay_scenario=sc,
-        warm=lambda: _prewarm(list(scenarios.values()), [j[2] for j in jobs], make_controller, say))
+        warm=lambda: _prewarm(list(scenarios.values()), [j[2] for j in jobs], make_controller, say,
+                              parallel=workers > 1 and not scheduler and _spare_core()))
     all_metrics = {n: done[where[(names_r[0], n)][0]][1] for n in names}
     metas = {n: done[where[(names_r[0], n)][0]][2] for n in names}
     metrics = {n: m for n, m in all_metrics.items() if m is not None}  # a diverged run has none
