@@ -223,3 +223,46 @@ def test_figure_needs_name_the_runs_each_figure_draws():
     # without smc, Fig. 4 and 5 take the first controlled run that exists: every one is needed
     assert figure_needs(["none", "hinf+ff", "hinf"])["fig4"] == ["hinf+ff", "hinf"]
     assert figure_needs(["none"]) == {}
+
+
+def test_a_cold_cache_with_a_spare_core_compiles_in_two_processes(monkeypatch, tmp_path):
+    """With ``parallel`` and the cache reported empty, a forked process runs the other half of
+    the compile (here a stand-in that leaves a file) while this one warms the forward dynamics,
+    and is joined before the plant's full warm-up loads what it cached; the line says so."""
+    from urvm.dynamics import articulated
+    from urvm.dynamics.plant import System
+    from urvm.sim.scenario import load_scenario
+    from urvm.studies import reproduce as R
+
+    marker = tmp_path / "compiled-beside"
+    calls = []
+    monkeypatch.setattr(articulated, "kernels_cached", lambda groups=("plant",): False)
+    monkeypatch.setattr(R, "_compile_job", lambda sc, smc_name: marker.write_text(f"{sc.name} {smc_name}"))
+    heard, said = [], threading.Event()
+
+    def say(note):
+        heard.append(note)
+        if "in two processes" in note:
+            said.set()
+
+    def predictor_warm_up(self, batch=False, *, predict=False, kernels=None):
+        calls.append(("predictor", kernels))
+        assert said.wait(60), f"the ticker said only {heard}"  # the compile lasts until the line said it
+
+    monkeypatch.setattr(articulated.CouplingPredictor, "warm_up", predictor_warm_up)
+    monkeypatch.setattr(System, "warm_up", lambda self: calls.append(("plant", marker.is_file())) or self)
+    monkeypatch.setattr(R, "_warm_smc", lambda sc, name, ticker: calls.append(("smc", name)))
+    R._prewarm([load_scenario("paper")], ["none", "smc"], None, say, parallel=True)
+    assert marker.read_text() == "paper smc"
+    assert calls == [("predictor", ("mass_and_bias", "forward_dynamics")), ("plant", True), ("smc", "smc")]
+    assert any("in two processes" in n for n in heard)
+
+
+def test_warm_up_calls_exactly_the_kernels_it_is_given():
+    import urvm
+    from urvm.dynamics.articulated import KERNEL_GROUPS
+
+    predictor = urvm.load_system("paper").predictor()
+    predictor.warm_up(kernels=KERNEL_GROUPS["plant"])
+    with pytest.raises(ValueError, match="no kernel 'aba'"):
+        predictor.warm_up(kernels=("aba",))
