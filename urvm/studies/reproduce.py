@@ -21,9 +21,11 @@ design (the same linear plant and options) go to the same worker, where the desi
 
 Every number in ``summary.json`` and ``report.md`` is computed from the runs; the paper's
 values are quoted beside them and never used in a computation. Runs go to two worker
-processes by default (:mod:`urvm.studies.executor`; a Dask cluster with ``scheduler=``); each
-run is computed by the same code from the same scenario in either case, so the arrays are
-identical to a serial run.
+processes by default (:mod:`urvm.studies.executor`; a Dask cluster with ``scheduler=``), and so
+do the figures and replays, each as soon as the runs it shows are in; each is computed by the
+same code from the same scenario in either case, so the arrays are identical to a serial run.
+Before the workers fork, the kernels the runs call (and only those) are compiled or loaded
+once (:func:`_prewarm`), with a progress line that moves while numba compiles.
 """
 
 from __future__ import annotations
