@@ -266,3 +266,16 @@ def test_warm_up_calls_exactly_the_kernels_it_is_given():
     predictor.warm_up(kernels=KERNEL_GROUPS["plant"])
     with pytest.raises(ValueError, match="no kernel 'aba'"):
         predictor.warm_up(kernels=("aba",))
+
+
+def test_runs_that_draw_no_figure_still_end_the_progress_once(tmp_path):
+    """Only the uncontrolled run: no figure has its runs (figure_needs is empty), and the one
+    progress still reaches its total exactly once, at the end (the figures' stage counted done)."""
+    from urvm.studies.reproduce import reproduce
+
+    events = []
+    summary = reproduce(tmp_path, duration=0.2, workers=1, reading=None, replay=None,
+                        overrides=["controllers=[none]", "reference_controller=none"],
+                        progress=lambda d, t, n: events.append((d, t, n)))
+    assert summary["figures"] == {}
+    assert [e for e in events if e[0] == e[1]] == [events[-1]] and events[-1][2] == "report"

@@ -174,6 +174,8 @@ def _execute(jobs, out_dir, progress: StagedProgress, make_controller, workers, 
     needs = figure_needs(figure_runs) if figure_runs else {}
     waiting_figures, waiting_replays = dict(needs), list(replays)
     done, figures, replay_files = {}, {}, {}
+    if figure_runs and not needs:  # no figure these runs can draw: the stage is done at once
+        progress.stage("figures", True)
     if serial and warm is not None:
         warm()  # the inline executor calls no warm-up: here, so that compiling shows its line too
         warm = None
