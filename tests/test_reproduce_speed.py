@@ -164,6 +164,10 @@ def test_progress_off_a_terminal_is_lines_without_carriage_returns(monkeypatch):
     clock.t += 1.0
     bar(50.0, 200.0, "compiling the kernels (1 s)")
     assert len(stream.getvalue().splitlines()) == len(lines) + 1  # a new stage: a line at once
+    for note in ("", " ", None):  # a run without a note (urvm simulate's bar)
+        clock.t += 6.0
+        bar(60.0, 200.0, note)
+    assert len(stream.getvalue().splitlines()) == len(lines) + 4
 
 
 def test_progress_on_a_terminal_redraws_one_line_and_moves_while_nothing_counts(monkeypatch):

@@ -32,6 +32,10 @@ def __getattr__(name):
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
+def _first_word(note) -> str:
+    return (str(note or "").split() or [""])[0]
+
+
 class ProgressBar:
     """A one-line progress display on stderr: fraction, time elapsed and time left.
 
@@ -67,7 +71,7 @@ class ProgressBar:
             return True
         if self.tty:
             return since >= 1.0 or (since >= 0.25 and (frac - self._last >= 0.01 or note != self._last_note))
-        stage_changed = (note or " ").split()[0] != (self._last_note or " ").split()[0]
+        stage_changed = _first_word(note) != _first_word(self._last_note)
         return since >= 5.0 or int(10 * frac) > int(10 * max(self._last, 0.0)) or stage_changed
 
     def __call__(self, done: float, total: float, note: str = "") -> None:
