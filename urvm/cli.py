@@ -398,7 +398,7 @@ def _reproduce(args, bar) -> int:
         Path(args.out), duration=args.duration, progress=bar,
         replay=replay, scenario=_scenario_with_cli_system(scenario, args) if given else args.scenario,
         overrides=() if given else args.set or (), workers=args.workers, scheduler=args.scheduler,
-        reading=reading, readings=args.readings,
+        reading=reading, readings=args.readings, engine=args.engine,
     )
     if args.json:
         print(json.dumps(summary, indent=2, default=str))
@@ -616,6 +616,9 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--replay", choices=("all", "reference", "none"), default="all", help="meshcat replays to write (default: one per run)")
     rep.add_argument("--workers", type=_workers, default=2, help="runs in parallel processes (default 2)")
     rep.add_argument("--scheduler", help="address of a Dask scheduler to run on instead, e.g. tcp://host:8786 (shared file system)")
+    rep.add_argument("--engine", choices=("python", "compiled"), default="python",
+                     help="the simulator's loop for every run (default python; compiled: the whole step in compiled code, "
+                          "the same printed numbers, arrays equal to 1e-9; its kernels compile once after installing)")
     rep.add_argument("--json", action="store_true", help="print summary.json on stdout")
     rep.add_argument("--quiet", action="store_true")
     rep.set_defaults(func=cmd_reproduce)

@@ -36,7 +36,6 @@ single run bit for bit.
 from __future__ import annotations
 
 import math
-import sys
 import time
 from dataclasses import dataclass, field
 
@@ -89,6 +88,19 @@ def _invalidate_if_stale(module) -> None:
         stamp.write_text(digest)
     except OSError:  # a read-only cache: numba has none there either
         pass
+
+
+def _notice(text: str) -> None:
+    """The compile line, to whoever hears the dynamics kernels' (a study's progress line, else
+    stderr: :func:`urvm.dynamics.articulated.compile_notices`)."""
+    from urvm.dynamics import articulated
+
+    articulated._notice(text)
+
+
+def kernels_cached() -> bool:
+    """Whether numba's cache holds the closed-loop kernel (else its first use compiles it)."""
+    return _cached(_loop_kernel().run_block)
 
 
 def _cached(dispatcher) -> bool:
@@ -333,8 +345,7 @@ def simulate_compiled(system, duration: float, *, dt: float = 0.02, controller=N
     u_outer = np.zeros(6)
     kernel = _loop_kernel()
     if not _cached(kernel.run_block):
-        print("urvm: compiling the closed-loop kernels (first use of the compiled engine, about a minute; cached afterwards)",
-              file=sys.stderr, flush=True)
+        _notice("urvm: compiling the closed-loop kernels (first use of the compiled engine, about a minute; cached afterwards)")
     ff = ctrl.ff_model is not None
     model = ctrl.ff_model if ff else plant
     args_mid = (plant, act[0], act[1], act[2], act[3], act[4], act[5], act[6], pilot, use_tether, tether, gust,

@@ -55,7 +55,8 @@ from urvm.studies.reproduce_report import CLAIMS, PAPER, SUMMARY_SCHEMA, headlin
 __all__ = ["PAPER", "SUMMARY_SCHEMA", "AUTO_READING", "CLAIMS", "resolve_reading", "claims", "reading_row", "reproduce", "render_report"]
 
 # ------------------------------------------------------------------------------ runs
-def _run_one(scenario: Scenario, name: str, out_dir: str, make_controller, relay: bool, prefix: str = ""):
+def _run_one(scenario: Scenario, name: str, out_dir: str, make_controller, relay: bool, prefix: str = "",
+             engine: str = "python"):
     """One run (in a worker or in this process): writes runs/<name>.npz under ``out_dir``,
     returns ``(name, metrics, meta)`` with the parts of the result's meta the summary needs."""
     with warnings.catch_warnings():
@@ -63,14 +64,14 @@ def _run_one(scenario: Scenario, name: str, out_dir: str, make_controller, relay
         try:
             result, metrics = run_scenario(scenario, name, out_dir=out_dir,
                                            progress=prefixed(report, prefix) if relay else None,
-                                           make_controller=make_controller)
+                                           make_controller=make_controller, engine=engine)
         except SimulationError as exc:
             # a diverged run is a result of its reading (an unstable loop), not a failure of the study
             base, ff = parse_controller_name(name)
             return name, None, {"controller_name": base, "feedforward": ff, "controller_warnings": [],
                                 "diverged": {"time_s": exc.time, "message": str(exc)}}
     meta = {k: result.meta.get(k) for k in ("controller_name", "feedforward", "wall_time_s", "controller_build_time_s",
-                                            "controller_warnings", "real_time_factor", "hinf")}
+                                            "controller_warnings", "real_time_factor", "hinf", "engine")}
     if name == "hinf" and make_controller is None and meta["hinf"]:
         meta["hinf"] = {**meta["hinf"], **_loop_poles(scenario)}
     return name, metrics, meta
@@ -97,10 +98,11 @@ def _loop_poles(scenario: Scenario) -> dict:
     return {"loop_slowest_pole": float(poles.real.max()), "loop_order": int(len(poles))}
 
 
-def _run_group(jobs, make_controller, relay: bool) -> list:
+def _run_group(jobs, make_controller, relay: bool, engine: str = "python") -> list:
     """Runs one after the other in one worker (they share an H-infinity design: the second
     finds it in this process's design cache). ``jobs``: ``(uid, scenario, name, out_dir, prefix)``."""
-    return [(uid, *_run_one(sc, name, out_dir, make_controller, relay, prefix)) for uid, sc, name, out_dir, prefix in jobs]
+    return [(uid, *_run_one(sc, name, out_dir, make_controller, relay, prefix, engine))
+            for uid, sc, name, out_dir, prefix in jobs]
 
 
 #: Gains of the sliding-mode controller (urvm.control.registry); they enter an H-infinity design
@@ -145,7 +147,7 @@ def design_key(sc: Scenario, name: str) -> str | None:
 
 
 def _execute(jobs, out_dir, progress: StagedProgress, make_controller, workers, scheduler=None, figure_runs=(),
-             warm=None, replays=(), replay_scenario=None) -> tuple[dict, dict, dict]:
+             warm=None, replays=(), replay_scenario=None, engine: str = "python") -> tuple[dict, dict, dict]:
     """Every run, the figures and the replays of the selected reading:
     ``(uid -> (name, metrics, meta), figure key -> file, run -> replay file)``.
 
@@ -181,7 +183,7 @@ def _execute(jobs, out_dir, progress: StagedProgress, make_controller, workers, 
         warm = None
     with open_executor(1 if serial else workers, scheduler=scheduler, on_report=progress.run if relay else None,
                        warm=warm) as ex:
-        pending = {ex.submit(_run_group, group, make_controller, relay): ("runs", None) for group in tasks}
+        pending = {ex.submit(_run_group, group, make_controller, relay, engine): ("runs", None) for group in tasks}
 
         def submit_ready(all_runs_in: bool) -> None:
             ran = {n for n in figure_runs if n in done}
@@ -282,7 +284,7 @@ def _smc_runs(names) -> list[str]:
     return [n for n in names if parse_controller_name(n)[0] == "smc"]
 
 
-def _prewarm(scenarios, names, make_controller, say=None, parallel: bool = False) -> None:
+def _prewarm(scenarios, names, make_controller, say=None, parallel: bool = False, engine: str = "python") -> None:
     """Compile (or load) the kernels the runs use and import the controllers' libraries, once,
     before the workers fork.
 
@@ -295,7 +297,8 @@ def _prewarm(scenarios, names, make_controller, say=None, parallel: bool = False
     ``parallel``: when the kernels must be compiled, a second process compiles the bodies'
     forces and the SMC step while this one compiles the forward dynamics (numba's cache on
     disk is shared; each then loads what the other wrote). It changes no number: the model is
-    built by the same code from the same files, the kernels from the same source.
+    built by the same code from the same files, the kernels from the same source. With
+    ``engine="compiled"`` the closed-loop kernels too (:func:`urvm.sim.compiled.warm_up`).
     """
     from urvm.dynamics import articulated
 
@@ -327,6 +330,12 @@ def _prewarm(scenarios, names, make_controller, say=None, parallel: bool = False
                     plant.predictor().warm_up(predict=True)
         if smc:
             _warm_smc(scenarios[0], smc[0], ticker)
+        if engine == "compiled":
+            from urvm.sim import compiled
+
+            if not compiled.kernels_cached():
+                ticker.note = "compiling the closed-loop kernels (once after installing)"
+            compiled.warm_up()
         if make_controller is None and any(n != "none" for n in names):
             ticker.note = "loading the controllers' libraries"
             import urvm.control.registry  # noqa: F401
@@ -432,7 +441,7 @@ def _selected_readings(reading, readings) -> list[str]:
 
 def reproduce(out_dir, *, duration: float | None = None, progress: Progress | None = None, replay=None,
               scenario="paper", overrides=(), workers: int = 2, make_controller=None, scheduler: str | None = None,
-              reading: str | None = AUTO_READING, readings=None) -> dict:
+              reading: str | None = AUTO_READING, readings=None, engine: str = "python") -> dict:
     """Run every controller of a scenario under a reading and write summary, figures and report to ``out_dir``.
 
     Parameters
@@ -470,6 +479,13 @@ def reproduce(out_dir, *, duration: float | None = None, progress: Progress | No
     readings : "all", str or sequence of str, optional
         Also run these readings (``"all"``: every one) for the readings table of the summary
         and the report; their runs go to ``readings/<name>/runs/``.
+    engine : {"python", "compiled"}
+        The simulator's loop for every run (:func:`urvm.sim.run.run_scenario`). ``compiled``
+        runs the whole step in compiled code (the arrays equal the Python loop's to 1e-9 of
+        their scale, the printed numbers the same); its kernels compile once after installing
+        (tens of seconds more on the first run, with a line that says so). Each run's
+        ``engine`` in ``summary.json`` says which loop ran it (a run the compiled engine
+        cannot do runs on the Python loop).
 
     Returns
     -------
@@ -477,6 +493,8 @@ def reproduce(out_dir, *, duration: float | None = None, progress: Progress | No
         The content of ``summary.json`` (schema ``urvm.reproduce/1``, docs/results.md).
     """
     wall0 = time.perf_counter()
+    if engine not in ("python", "compiled"):
+        raise ScenarioError(f"engine: {engine!r} is not one of 'python', 'compiled'")
     names_r = _selected_readings(resolve_reading(reading, scenario, overrides), readings)
     out = Path(out_dir)
     scenarios = {}
@@ -509,7 +527,8 @@ def reproduce(out_dir, *, duration: float | None = None, progress: Progress | No
     done, figures, replay_files = _execute(
         jobs, out, overall, make_controller, workers, scheduler, figure_runs=names, replays=replays, replay_scenario=sc,
         warm=lambda: _prewarm(list(scenarios.values()), [j[2] for j in jobs], make_controller, say,
-                              parallel=workers > 1 and not scheduler and _spare_core()))
+                              parallel=workers > 1 and not scheduler and _spare_core(), engine=engine),
+        engine=engine)
     all_metrics = {n: done[where[(names_r[0], n)][0]][1] for n in names}
     metas = {n: done[where[(names_r[0], n)][0]][2] for n in names}
     metrics = {n: m for n, m in all_metrics.items() if m is not None}  # a diverged run has none
@@ -554,6 +573,7 @@ def reproduce(out_dir, *, duration: float | None = None, progress: Progress | No
                 "real_time_factor": _finite(metas[n].get("real_time_factor")),
                 "metrics": all_metrics[n],
                 "diverged": metas[n].get("diverged"),
+                "engine": metas[n].get("engine"),
             }
             for n in names
         },
