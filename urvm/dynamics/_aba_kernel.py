@@ -78,105 +78,129 @@ def _force_to_parent_add(R, p, f, out):
 
 @njit(cache=True)
 def _inertia_to_parent_add(R, p, Ia, out, X, T):
-    """``out += X^T Ia X`` for a 6 x 6 (articulated) inertia of the child frame (``X``, ``T``: scratch)."""
-    X[:] = 0.0
-    for r in range(3):
-        for c in range(3):
-            X[r, c] = R[c, r]
-            X[3 + r, 3 + c] = R[c, r]
-    # -R^T [p]x
-    for r in range(3):
-        a0, a1, a2 = R[0, r], R[1, r], R[2, r]  # row r of R^T
-        X[r, 3] = -(a1 * p[2] - a2 * p[1])
-        X[r, 4] = -(a2 * p[0] - a0 * p[2])
-        X[r, 5] = -(a0 * p[1] - a1 * p[0])
+    """``out += X^T Ia X`` for a 6 x 6 (articulated) inertia of the child frame (``X``, ``T``: scratch).
+
+    With ``X = diag(R^T, R^T) [[1, -[p]x], [0, 1]]``: first the rotation ``Z = diag(R, R) Ia
+    diag(R^T, R^T)`` block by block, then the shift, ``[[1, 0], [[p]x, 1]] Z [[1, -[p]x], [0, 1]]``,
+    by cross products (``[p]x M`` crosses ``p`` with each column, ``-M [p]x`` with each row).
+    No block is assumed symmetric."""
+    # X = Ia diag(R^T, R^T), then T = diag(R, R) X = Z
     for r in range(6):
-        for c in range(6):
-            acc = 0.0
-            for k in range(6):
-                acc += Ia[r, k] * X[k, c]
-            T[r, c] = acc
-    for r in range(6):
-        for c in range(6):
-            acc = 0.0
-            for k in range(6):
-                acc += X[k, r] * T[k, c]
-            out[r, c] += acc
+        for b in range(0, 6, 3):
+            i0, i1, i2 = Ia[r, b], Ia[r, b + 1], Ia[r, b + 2]
+            for j in range(3):
+                X[r, b + j] = i0 * R[j, 0] + i1 * R[j, 1] + i2 * R[j, 2]
+    for b in range(0, 6, 3):
+        for i in range(3):
+            e0, e1, e2 = R[i, 0], R[i, 1], R[i, 2]
+            for c in range(6):
+                T[b + i, c] = e0 * X[b, c] + e1 * X[b + 1, c] + e2 * X[b + 2, c]
+    p0, p1, p2 = p[0], p[1], p[2]
+    # top left: A'; bottom left: BL = [p]x A' + C' (columns); top right: B' - A' [p]x (rows)
+    for j in range(3):
+        a0, a1, a2 = T[0, j], T[1, j], T[2, j]
+        X[3, j] = T[3, j] + (p1 * a2 - p2 * a1)
+        X[4, j] = T[4, j] + (p2 * a0 - p0 * a2)
+        X[5, j] = T[5, j] + (p0 * a1 - p1 * a0)
+        b0, b1, b2 = T[0, 3 + j], T[1, 3 + j], T[2, 3 + j]  # [p]x B' column j, kept in X[0:3, 3:6]
+        X[0, 3 + j] = p1 * b2 - p2 * b1
+        X[1, 3 + j] = p2 * b0 - p0 * b2
+        X[2, 3 + j] = p0 * b1 - p1 * b0
+    for i in range(3):
+        a0, a1, a2 = T[i, 0], T[i, 1], T[i, 2]
+        out[i, 0] += a0
+        out[i, 1] += a1
+        out[i, 2] += a2
+        out[i, 3] += T[i, 3] + (p1 * a2 - p2 * a1)
+        out[i, 4] += T[i, 4] + (p2 * a0 - p0 * a2)
+        out[i, 5] += T[i, 5] + (p0 * a1 - p1 * a0)
+        # bottom right: [p]x B' + D' - BL [p]x (rows of BL crossed)
+        l0, l1, l2 = X[3 + i, 0], X[3 + i, 1], X[3 + i, 2]
+        out[3 + i, 0] += l0
+        out[3 + i, 1] += l1
+        out[3 + i, 2] += l2
+        out[3 + i, 3] += X[i, 3] + T[3 + i, 3] + (p1 * l2 - p2 * l1)
+        out[3 + i, 4] += X[i, 4] + T[3 + i, 4] + (p2 * l0 - p0 * l2)
+        out[3 + i, 5] += X[i, 5] + T[3 + i, 5] + (p0 * l1 - p1 * l0)
 
 
 @njit(cache=True)
 def _slot_bias(s, V, oR, inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, out, work):
     """``out = v x* (I v) - I [g; 0] - F(v, R)`` for slot ``s`` (module docstring of articulated);
-    ``work``: 48 floats of scratch."""
+    ``work``: 48 floats of scratch.
+
+    Scalar locals and one fused pass over the rows of ``I``, ``M_A`` and ``D``; the element
+    transforms ``X`` of quadratic damping are motion transforms, ``[[E, F], [0, E]]``, whose
+    zero block is skipped (exactly what the full product gives)."""
     I = inertia[s]
     MA = added_mass[s]
-    Iv, a, nu, g, Vr = work[0:6], work[6:12], work[12:18], work[18:24], work[24:30]
-    t, gb, vc = work[30:33], work[33:36], work[36:39]
-    _matvec6(I, V, Iv)
-    w = V[3:6]
-    _cross(w, Iv[0:3], t)
-    out[0], out[1], out[2] = t[0], t[1], t[2]
-    _cross(w, Iv[3:6], t)
-    out[3], out[4], out[5] = t[0], t[1], t[2]
-    _cross(V[0:3], Iv[0:3], t)
-    out[3] += t[0]
-    out[4] += t[1]
-    out[5] += t[2]
+    DL = damping[s]
+    v0, v1, v2, w0, w1, w2 = V[0], V[1], V[2], V[3], V[4], V[5]
     # gravity on the rigid body, and the current, in body axes
-    for r in range(3):
-        gb[r] = oR[0, r] * fluid[0] + oR[1, r] * fluid[1] + oR[2, r] * fluid[2]
-        vc[r] = oR[0, r] * fluid[3] + oR[1, r] * fluid[4] + oR[2, r] * fluid[5]
+    f0, f1, f2, f3, f4, f5 = fluid[0], fluid[1], fluid[2], fluid[3], fluid[4], fluid[5]
+    g0 = oR[0, 0] * f0 + oR[1, 0] * f1 + oR[2, 0] * f2
+    g1 = oR[0, 1] * f0 + oR[1, 1] * f1 + oR[2, 1] * f2
+    g2 = oR[0, 2] * f0 + oR[1, 2] * f1 + oR[2, 2] * f2
+    c0 = oR[0, 0] * f3 + oR[1, 0] * f4 + oR[2, 0] * f5
+    c1 = oR[0, 1] * f3 + oR[1, 1] * f4 + oR[2, 1] * f5
+    c2 = oR[0, 2] * f3 + oR[1, 2] * f4 + oR[2, 2] * f5
+    r0, r1, r2 = v0 - c0, v1 - c1, v2 - c2  # nu_r = [v - v_c; w]
+    k0, k1, k2 = w1 * c2 - w2 * c1, w2 * c0 - w0 * c2, w0 * c1 - w1 * c0  # w x v_c
+    h = work[0:6]  # I v
+    a = work[6:12]  # M_A nu_r
     for r in range(6):
-        out[r] -= I[r, 0] * gb[0] + I[r, 1] * gb[1] + I[r, 2] * gb[2]
-    Vr[:] = V
-    Vr[0] -= vc[0]
-    Vr[1] -= vc[1]
-    Vr[2] -= vc[2]
-    # added mass: Coriolis C_A(nu_r) nu_r = [w x a_l; v_r x a_l + w x a_a], a = M_A nu_r; current M_A [w x v_c; 0]
-    _matvec6(MA, Vr, a)
-    _cross(w, a[0:3], t)
-    out[0] += t[0]
-    out[1] += t[1]
-    out[2] += t[2]
-    _cross(w, a[3:6], t)
-    out[3] += t[0]
-    out[4] += t[1]
-    out[5] += t[2]
-    _cross(Vr[0:3], a[0:3], t)
-    out[3] += t[0]
-    out[4] += t[1]
-    out[5] += t[2]
-    _cross(w, vc, t)
-    for r in range(6):
-        out[r] += MA[r, 0] * t[0] + MA[r, 1] * t[1] + MA[r, 2] * t[2]
-    # linear damping on the relative velocity
-    _matvec6(damping[s], Vr, a)
-    for r in range(6):
-        out[r] += a[r]
-    # quadratic and forward-speed damping, each in its element frame
+        Ir, Mr, Dr = I[r], MA[r], DL[r]
+        h[r] = Ir[0] * v0 + Ir[1] * v1 + Ir[2] * v2 + Ir[3] * w0 + Ir[4] * w1 + Ir[5] * w2
+        a[r] = Mr[0] * r0 + Mr[1] * r1 + Mr[2] * r2 + Mr[3] * w0 + Mr[4] * w1 + Mr[5] * w2
+        # - I [g; 0] + M_A [w x v_c; 0] + D nu_r
+        out[r] = ((Dr[0] * r0 + Dr[1] * r1 + Dr[2] * r2 + Dr[3] * w0 + Dr[4] * w1 + Dr[5] * w2)
+                  + (Mr[0] * k0 + Mr[1] * k1 + Mr[2] * k2) - (Ir[0] * g0 + Ir[1] * g1 + Ir[2] * g2))
+    # v x* (I v) = [w x h_l; w x h_a + v_l x h_l] and the added-mass Coriolis force
+    # C_A(nu_r) nu_r = [w x a_l; w x a_a + v_r,l x a_l], together: w x (h + a) and the two v x terms
+    s0, s1, s2, s3, s4, s5 = h[0] + a[0], h[1] + a[1], h[2] + a[2], h[3] + a[3], h[4] + a[4], h[5] + a[5]
+    out[0] += w1 * s2 - w2 * s1
+    out[1] += w2 * s0 - w0 * s2
+    out[2] += w0 * s1 - w1 * s0
+    out[3] += (w1 * s5 - w2 * s4) + (v1 * h[2] - v2 * h[1]) + (r1 * a[2] - r2 * a[1])
+    out[4] += (w2 * s3 - w0 * s5) + (v2 * h[0] - v0 * h[2]) + (r2 * a[0] - r0 * a[2])
+    out[5] += (w0 * s4 - w1 * s3) + (v0 * h[1] - v1 * h[0]) + (r0 * a[1] - r1 * a[0])
+    # quadratic and forward-speed damping, each in its element frame: nu = X nu_r,
+    # g = (D_q |nu| + D_lfs nu_0) nu, out += X^T g
+    nu = work[12:18]
+    g = work[18:24]
     for e in range(quad_ptr[s], quad_ptr[s + 1]):
         X = quad_mats[e, 0]
-        _matvec6(X, Vr, nu)
+        Dq = quad_mats[e, 1]
+        Dl = quad_mats[e, 2]
+        for r in range(3):
+            Xr = X[r]
+            nu[r] = Xr[0] * r0 + Xr[1] * r1 + Xr[2] * r2 + Xr[3] * w0 + Xr[4] * w1 + Xr[5] * w2
+            Xa = X[3 + r]
+            nu[3 + r] = Xa[3] * w0 + Xa[4] * w1 + Xa[5] * w2
+        n0 = nu[0]
         for r in range(6):
-            g[r] = 0.0
-        for r in range(6):
-            for c in range(6):
-                g[r] += (quad_mats[e, 1, r, c] * abs(nu[c]) + quad_mats[e, 2, r, c] * nu[0]) * nu[c]
-        for r in range(6):
+            Qr, Lr = Dq[r], Dl[r]
             acc = 0.0
             for c in range(6):
-                acc += X[c, r] * g[c]
-            out[r] += acc
+                acc += (Qr[c] * abs(nu[c]) + Lr[c] * n0) * nu[c]
+            g[r] = acc
+        for c in range(3):
+            out[c] += X[0, c] * g[0] + X[1, c] * g[1] + X[2, c] * g[2]
+            out[3 + c] += (X[0, 3 + c] * g[0] + X[1, 3 + c] * g[1] + X[2, 3 + c] * g[2]
+                           + X[3, 3 + c] * g[3] + X[4, 3 + c] * g[4] + X[5, 3 + c] * g[5])
     # buoyancy at the centre of buoyancy, along the world's -z (NED: up)
-    f = buoyancy[s, 0]
-    down = oR[2, :]
-    _cross(buoyancy[s, 1:4], down, t)
-    for r in range(3):
-        out[r] -= f * down[r]
-        out[3 + r] -= f * t[r]
+    fb = buoyancy[s, 0]
+    d0, d1, d2 = oR[2, 0], oR[2, 1], oR[2, 2]
+    b0, b1, b2 = buoyancy[s, 1], buoyancy[s, 2], buoyancy[s, 3]
+    out[0] -= fb * d0
+    out[1] -= fb * d1
+    out[2] -= fb * d2
+    out[3] -= fb * (b1 * d2 - b2 * d1)
+    out[4] -= fb * (b2 * d0 - b0 * d2)
+    out[5] -= fb * (b0 * d1 - b1 * d0)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _placement(kind, axis, pl, q, iq, R, p):
     """Joint i in its parent: placement times the joint's own motion at ``q``."""
     p0 = p1 = p2 = 0.0
@@ -281,64 +305,90 @@ def _pass1(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr, 
            work, S, m, t):
     """Joint placements ``Rl, pl``, world rotations ``oR``, twists ``V``, velocity-product
     accelerations ``C`` and the bias forces ``P0`` of the isolated bodies (``_slot_bias``);
-    ``work``, ``S``, ``m``, ``t``: scratch."""
+    ``work``, ``S``, ``m``, ``t``: scratch (element-wise loops: no temporary arrays)."""
     n = topo.shape[0] - 1
     for i in range(1, n + 1):
         par, kind, iq, iv = topo[i, 0], topo[i, 1], topo[i, 2], topo[i, 3]
-        _placement(kind, axes[i], place[i], q, iq, Rl[i], pl[i])
+        R = Rl[i]
+        _placement(kind, axes[i], place[i], q, iq, R, pl[i])
+        oRi = oR[i]
         if par == 0:
-            oR[i] = Rl[i]
-        else:
             for r in range(3):
                 for c in range(3):
-                    oR[i, r, c] = oR[par, r, 0] * Rl[i, 0, c] + oR[par, r, 1] * Rl[i, 1, c] + oR[par, r, 2] * Rl[i, 2, c]
-        if kind == FREE_FLYER:
-            V[i] = v[iv : iv + 6]
-            C[i] = 0.0
+                    oRi[r, c] = R[r, c]
         else:
-            _motion_to_child(Rl[i], pl[i], V[par], V[i])
-            _subspace(kind, axes[i], S)
-            qd = v[iv]
+            oRp = oR[par]
+            for r in range(3):
+                a0, a1, a2 = oRp[r, 0], oRp[r, 1], oRp[r, 2]
+                for c in range(3):
+                    oRi[r, c] = a0 * R[0, c] + a1 * R[1, c] + a2 * R[2, c]
+        Vi, Ci = V[i], C[i]
+        if kind == FREE_FLYER:
             for r in range(6):
-                V[i, r] += S[r] * qd
-                m[r] = S[r] * qd
-            # c = v x (S qd) = [w x m_l + v_l x m_a; w x m_a]
-            _cross(V[i, 3:6], m[0:3], t)
-            C[i, 0:3] = t
-            _cross(V[i, 0:3], m[3:6], t)
-            C[i, 0:3] += t
-            _cross(V[i, 3:6], m[3:6], t)
-            C[i, 3:6] = t
-        _slot_bias(i, V[i], oR[i], inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, P0[i], work)
+                Vi[r] = v[iv + r]
+                Ci[r] = 0.0
+        else:
+            _motion_to_child(R, pl[i], V[par], Vi)
+            qd = v[iv]
+            ax0, ax1, ax2 = axes[i, 0] * qd, axes[i, 1] * qd, axes[i, 2] * qd  # m = S qd
+            if kind == PRISMATIC:
+                Vi[0] += ax0
+                Vi[1] += ax1
+                Vi[2] += ax2
+                # c = v x (S qd) = [w x m_l; 0]
+                Ci[0] = Vi[4] * ax2 - Vi[5] * ax1
+                Ci[1] = Vi[5] * ax0 - Vi[3] * ax2
+                Ci[2] = Vi[3] * ax1 - Vi[4] * ax0
+                Ci[3] = 0.0
+                Ci[4] = 0.0
+                Ci[5] = 0.0
+            else:
+                Vi[3] += ax0
+                Vi[4] += ax1
+                Vi[5] += ax2
+                # c = v x (S qd) = [v_l x m_a; w x m_a]
+                Ci[0] = Vi[1] * ax2 - Vi[2] * ax1
+                Ci[1] = Vi[2] * ax0 - Vi[0] * ax2
+                Ci[2] = Vi[0] * ax1 - Vi[1] * ax0
+                Ci[3] = Vi[4] * ax2 - Vi[5] * ax1
+                Ci[4] = Vi[5] * ax0 - Vi[3] * ax2
+                Ci[5] = Vi[3] * ax1 - Vi[4] * ax0
+        _slot_bias(i, Vi, oRi, inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, P0[i], work)
 
 
 @njit(cache=True)
 def _pass2(topo, axes, inertia, added_mass, tau, Rl, pl, C, P0, IA, P, U, D, u, S, Ia, pa, X6, T6):
     """Pass 2 of the ABA: articulated inertias ``IA`` and bias forces ``P``, leaves to root (the
-    root's stay in ``IA[1]``, ``P[1]``); False when a joint moves no inertia (``D_i <= 0``)."""
+    root's stay in ``IA[1]``, ``P[1]``); False when a joint moves no inertia (``D_i <= 0``).
+    ``U_i = IA_i S_i`` reads the three columns of the joint's axis (``S_i``'s other entries are zero)."""
     n = topo.shape[0] - 1
     for i in range(1, n + 1):
-        IA[i] = inertia[i] + added_mass[i]
-        P[i] = P0[i]
+        IAi, Ii, Mi = IA[i], inertia[i], added_mass[i]
+        for r in range(6):
+            P[i, r] = P0[i, r]
+            for c in range(6):
+                IAi[r, c] = Ii[r, c] + Mi[r, c]
     for i in range(n, 1, -1):
         par, kind, iv = topo[i, 0], topo[i, 1], topo[i, 3]
-        _subspace(kind, axes[i], S)
-        _matvec6(IA[i], S, U[i])
-        Di = 0.0
-        sp = 0.0
+        IAi, Ui, Pi, Ci = IA[i], U[i], P[i], C[i]
+        ax0, ax1, ax2 = axes[i, 0], axes[i, 1], axes[i, 2]
+        o = 0 if kind == PRISMATIC else 3  # S = [axis; 0] or [0; axis]
         for r in range(6):
-            Di += S[r] * U[i, r]
-            sp += S[r] * P[i, r]
+            Ui[r] = IAi[r, o] * ax0 + IAi[r, o + 1] * ax1 + IAi[r, o + 2] * ax2
+        Di = ax0 * Ui[o] + ax1 * Ui[o + 1] + ax2 * Ui[o + 2]
         if not Di > 0.0:
             return False
         D[i] = Di
-        u[i] = tau[iv] - sp
+        ui = tau[iv] - (ax0 * Pi[o] + ax1 * Pi[o + 1] + ax2 * Pi[o + 2])
+        u[i] = ui
         for r in range(6):
+            Ur = Ui[r]
+            acc = 0.0
             for c in range(6):
-                Ia[r, c] = IA[i, r, c] - U[i, r] * U[i, c] / Di
-        _matvec6(Ia, C[i], pa)
-        for r in range(6):
-            pa[r] += P[i, r] + U[i, r] * u[i] / Di
+                e = IAi[r, c] - Ur * Ui[c] / Di
+                Ia[r, c] = e
+                acc += e * Ci[c]
+            pa[r] = acc + (Pi[r] + Ur * ui / Di)
         _inertia_to_parent_add(Rl[i], pl[i], Ia, IA[par], X6, T6)
         _force_to_parent_add(Rl[i], pl[i], pa, P[par])
     return True
