@@ -23,13 +23,47 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.core import cgutils
+from numba.core.imputils import impl_ret_borrowed
+from numba.extending import intrinsic
+from numba.np.arrayobj import make_array, populate_array
 
 from urvm.spatial import quat_rotation_entries
 
 FREE_FLYER, REVOLUTE, REVOLUTE_UNBOUNDED, PRISMATIC = 0, 1, 2, 3
 
 _quat_rotation = njit(cache=True, inline="always")(quat_rotation_entries)  # R_NB of (x, y, z, w), urvm.spatial
+
+
+@intrinsic
+def _view(typingctx, flat, offset, shape):
+    """``flat[offset : offset + prod(shape)].reshape(shape)`` without numba's reshape (a call into
+    its C helper, about 70 ns each, where this costs nothing): a C-contiguous view of the 1-D
+    C-contiguous ``flat`` sharing its memory. The caller keeps the range inside ``flat``."""
+    if not (isinstance(flat, types.Array) and flat.ndim == 1 and flat.layout == "C"
+            and isinstance(offset, types.Integer) and isinstance(shape, types.UniTuple)
+            and isinstance(shape.dtype, types.Integer)):
+        return None
+    ndim = shape.count
+    view_type = types.Array(flat.dtype, ndim, "C")
+
+    def codegen(context, builder, signature, args):
+        src = make_array(signature.args[0])(context, builder, args[0])
+        out = make_array(view_type)(context, builder)
+        intp = context.get_value_type(types.intp)
+        dims = [builder.sext(d, intp) if d.type.width < intp.width else d for d in cgutils.unpack_tuple(builder, args[2], ndim)]
+        strides = [None] * ndim
+        step = src.itemsize
+        for k in range(ndim - 1, -1, -1):
+            strides[k] = step
+            step = builder.mul(step, dims[k])
+        populate_array(out, data=builder.gep(src.data, [args[1]]), shape=cgutils.pack_array(builder, dims),
+                       strides=cgutils.pack_array(builder, strides), itemsize=src.itemsize, meminfo=src.meminfo,
+                       parent=src.parent)
+        return impl_ret_borrowed(context, builder, view_type, out._getvalue())
+
+    return view_type(flat, offset, shape), codegen
 
 
 @njit(cache=True, inline="always")
@@ -271,33 +305,17 @@ def _solve_spd6(A, b, x, L, y):
 
 @njit(cache=True)
 def _workspace(n):
-    """Every per-call array of the kernels, carved from one allocation."""
+    """Every per-call array of the kernels, in five allocations (views by leading indices and
+    slices, which cost nothing, where reshapes would)."""
     m = n + 1
-    buf = np.empty(101 * m + 48 + 36 * 3 + 6 * 8 + 3)
-    o = 0
-    Rl = buf[o : o + 9 * m].reshape((m, 3, 3))
-    o += 9 * m
-    oR = buf[o : o + 9 * m].reshape((m, 3, 3))
-    o += 9 * m
-    pl = buf[o : o + 3 * m].reshape((m, 3))
-    o += 3 * m
-    IA = buf[o : o + 36 * m].reshape((m, 6, 6))
-    o += 36 * m
-    six = buf[o : o + 42 * m].reshape((7, m, 6))  # V, C, P0, P, U, A, F
-    six[:] = 0.0
-    o += 42 * m
-    D = buf[o : o + m]
-    o += m
-    u = buf[o : o + m]
-    o += m
-    work = buf[o : o + 48]
-    o += 48
-    mats = buf[o : o + 108].reshape((3, 6, 6))
-    o += 108
-    vecs = buf[o : o + 48].reshape((8, 6))
-    o += 48
-    t = buf[o : o + 3]
-    return Rl, oR, pl, IA, six, D, u, work, mats, vecs, t
+    rot = np.empty((2, m, 3, 3))
+    six6 = np.empty((m + 3, 6, 6))
+    six = np.zeros((7, m, 6))  # V, C, P0, P, U, A, F
+    vecs = np.empty((8, 6))
+    pl = np.empty((m, 3))
+    flat = np.empty(2 * m + 51)
+    return (rot[0], rot[1], pl, six6[:m], six, flat[0:m], flat[m : 2 * m], flat[2 * m : 2 * m + 48], six6[m:], vecs,
+            flat[2 * m + 48 : 2 * m + 51])
 
 
 @njit(cache=True)
@@ -411,6 +429,80 @@ def _pass3(topo, axes, Rl, pl, A, C, U, u, D, S, qdd):
         _subspace(kind, axes[i], S)
         for r in range(6):
             A[i, r] += S[r] * qi
+
+
+@njit(cache=True, inline="always")
+def _forward(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, q, v, tau, qdd, ws):
+    """Accelerations of :func:`predict` in mode 0 (its passes 1-3, the same arithmetic) without
+    the junction wrenches; ``ws``: a :func:`_workspace` of the model. False when not physical."""
+    Rl, oR, pl, IA, six, D, u, work, mats, vecs, t = ws
+    V, C, P0, P, U, A = six[0], six[1], six[2], six[3], six[4], six[5]
+    X6, T6, Ia = mats[0], mats[1], mats[2]
+    S, m, pa = vecs[0], vecs[1], vecs[2]
+    _pass1(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, q, v, Rl, pl, oR, V, C, P0,
+           work, S, m, t)
+    if not _pass2(topo, axes, inertia, added_mass, tau, Rl, pl, C, P0, IA, P, U, D, u, S, Ia, pa, X6, T6):
+        return False
+    iv1 = topo[1, 3]
+    for r in range(6):
+        m[r] = tau[iv1 + r] - P[1, r]
+    if not _solve_spd6(IA[1], m, A[1], X6, pa):
+        return False
+    for r in range(6):
+        qdd[iv1 + r] = A[1, r]
+    _pass3(topo, axes, Rl, pl, A, C, U, u, D, S, qdd)
+    return True
+
+
+def pack_plant(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid):
+    """The model arrays of the kernels in two flat arrays, ``(ints, floats)``, with room for one
+    evaluation's scratch at the end of ``floats`` (a :func:`_workspace`): what
+    :func:`plant_accelerations` reads. Two arguments for numba's dispatcher to type instead of
+    ten, and no allocation per call; ``floats`` is written by every call, so one copy per thread."""
+    n = topo.shape[0] - 1
+    m = n + 1
+    ns, mq = inertia.shape[0], quad_mats.shape[0]
+    ints = np.concatenate([np.array([n, ns, mq]), topo.ravel(), quad_ptr]).astype(np.int64)
+    floats = np.concatenate([inertia.ravel(), added_mass.ravel(), damping.ravel(), quad_mats.ravel(), axes.ravel(),
+                             place.ravel(), buoyancy.ravel(), fluid.ravel(), np.zeros(101 * m + 207)])
+    return ints, floats
+
+
+@njit(cache=True)
+def plant_accelerations(ints, floats, q, v, tau, qdd):
+    """The plant's forward dynamics, ``qdd`` in place, from :func:`pack_plant`'s arrays: 0; 1 when
+    an articulated inertia is not positive definite; 2 when ``q``, ``v``, ``tau`` or ``qdd`` has
+    a wrong size (checked here, where it costs nothing, before any is read)."""
+    n, ns, mq = ints[0], ints[1], ints[2]
+    m = n + 1
+    topo = _view(ints, 3, (m, 4))
+    quad_ptr = _view(ints, 3 + 4 * m, (ns + 1,))
+    kind = topo[n, 1]  # the last joint has the last configuration and velocity entries (Pinocchio's order)
+    nq = topo[n, 2] + (7 if kind == FREE_FLYER else 2 if kind == REVOLUTE_UNBOUNDED else 1)
+    nv = topo[n, 3] + (6 if kind == FREE_FLYER else 1)
+    if q.shape[0] != nq or v.shape[0] != nv or tau.shape[0] != nv or qdd.shape[0] != nv:
+        return 2
+    # inertia, added mass, damping, quadratic damping; axes, placements, buoyancy, fluid; scratch
+    o6 = 36 * ns
+    inertia, added_mass, damping = _view(floats, 0, (ns, 6, 6)), _view(floats, o6, (ns, 6, 6)), _view(floats, 2 * o6, (ns, 6, 6))
+    o = 3 * o6
+    quad_mats = _view(floats, o, (mq, 3, 6, 6))
+    o += 108 * mq
+    axes = _view(floats, o, (m, 3))
+    o += 3 * m
+    place = _view(floats, o, (m, 12))
+    o += 12 * m
+    buoyancy = _view(floats, o, (ns, 4))
+    o += 4 * ns
+    fluid = _view(floats, o, (6,))
+    o += 6
+    ws = (_view(floats, o, (m, 3, 3)), _view(floats, o + 9 * m, (m, 3, 3)), _view(floats, o + 18 * m, (m, 3)),
+          _view(floats, o + 21 * m, (m, 6, 6)), _view(floats, o + 57 * m, (7, m, 6)), _view(floats, o + 99 * m, (m,)),
+          _view(floats, o + 100 * m, (m,)), _view(floats, o + 101 * m, (48,)), _view(floats, o + 101 * m + 48, (3, 6, 6)),
+          _view(floats, o + 101 * m + 156, (8, 6)), _view(floats, o + 101 * m + 204, (3,)))
+    if not _forward(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, q, v, tau, qdd, ws):
+        return 1
+    return 0
 
 
 @njit(cache=True)

@@ -238,7 +238,6 @@ class System:
         if self.engine == "compiled":
             try:
                 fluid = self.predictor()
-                self._lazy["fd_kernel"] = fluid.plant_forward_dynamics_kernel()
             except ModelError:  # a joint type the compiled recursions do not have
                 fluid = None
             except ImportError as exc:  # numba missing or broken: the same equations, slower
@@ -248,12 +247,37 @@ class System:
         self._lazy["fluid"] = fluid
         return fluid
 
+    def _plant_kernel(self):
+        """``(kernel, ints, floats, nv)``: the compiled forward dynamics of :meth:`forward_dynamics`
+        (:func:`urvm.dynamics._aba_kernel.plant_accelerations` on the predictor's arrays, packed),
+        or ``(None, None, None, nv)`` on the reference engine. Built once, on first use."""
+        try:
+            return self._lazy["plant_kernel"]
+        except KeyError:
+            pass
+        fluid = self._compiled()
+        entry = (None, None, None, self.model.nv)
+        if fluid is not None:
+            kernels = fluid._kernels
+            a = fluid._args
+            ints, floats = kernels.pack_plant(*a[:9], a[12])
+            kernel = kernels.plant_accelerations
+            # Compile (or load) the one signature it is called with, then no other: an argument
+            # of another type (a list, float32, a strided view) raises TypeError at once, and
+            # forward_dynamics converts it, rather than numba compiling a variant for seconds.
+            kernel(ints, floats, pin.neutral(self.model), np.zeros(self.nv), np.zeros(self.nv), np.empty(self.nv))
+            kernel.disable_compile()
+            entry = (kernel, ints, floats, self.nv)
+        self._lazy["plant_kernel"] = entry
+        return entry
+
     def warm_up(self) -> "System":
         """Compile (or load from numba's cache) the compiled engine's kernels now rather than at
         the first evaluation: before a timed run or before worker processes fork."""
         fluid = self._compiled()
         if fluid is not None:
             fluid.warm_up()
+            self._plant_kernel()
         return self
 
     def _assemble(self, q, v, data):
@@ -326,6 +350,11 @@ class System:
     def forward_dynamics(self, q, v, tau) -> np.ndarray:
         """Accelerations ``qdd`` with all hydrodynamics.
 
+        On the compiled engine, one compiled call: the articulated-body algorithm with added
+        mass of :mod:`urvm.dynamics.articulated` (the predictor's mode 0, equal to the
+        Pinocchio path of the reference engine to round-off, ``tests/test_articulated.py``).
+        Float64 arrays go straight in; lists and other dtypes are converted first.
+
         Parameters
         ----------
         q : (nq,) array
@@ -335,21 +364,45 @@ class System:
         tau : (nv,) array
             Generalized input: body wrench on the vehicle (body frame, about its origin) and
             joint torques.
+
+        Raises
+        ------
+        ValueError
+            ``q``, ``v`` or ``tau`` of the wrong size.
+        SimulationError
+            The mass matrix is not positive definite at ``q`` (a non-physical model).
         """
         try:
-            data = self._local.ws.data
-        except AttributeError:
-            data = self.workspace().data
-        if self._compiled() is not None:  # Pinocchio's rigid-body terms; the fluid's share and the solve compiled
-            model = self.model
-            if len(tau) != model.nv:  # the kernel reads tau without bounds checks
-                raise ValueError(f"tau must have nv = {model.nv} values, got {len(tau)}")
-            kernel, args = self._lazy["fd_kernel"]
-            qdd = np.empty(model.nv)
-            if not kernel(*args, q, v, tau, pin.crba(model, data, q), pin.nonLinearEffects(model, data, q, v), qdd):
-                raise SimulationError(f"the mass matrix is not positive definite at q = {q}", state=(q, v))
-            return qdd
-        M, b = self._assemble(q, v, data)
+            kernel, ints, floats, nv = self._lazy["plant_kernel"]
+        except KeyError:
+            kernel, ints, floats, nv = self._plant_kernel()
+        if kernel is None:
+            return self._forward_dynamics_reference(q, v, tau)
+        qdd = np.empty(nv)
+        try:
+            status = kernel(ints, floats, q, v, tau, qdd)
+        except TypeError:  # not three writable 1-D C-contiguous float64 arrays (the one compiled signature)
+            q, v, tau = (np.array(x, dtype=float, order="C") for x in (q, v, tau))
+            status = kernel(ints, floats, q, v, tau, qdd) if q.ndim == v.ndim == tau.ndim == 1 else 2
+        if status:
+            self._refuse(q, v, tau, status)
+        return qdd
+
+    def _refuse(self, q, v, tau, status):
+        """The error of :meth:`forward_dynamics`'s kernel status (2: a size; 1: not physical)."""
+        q, v, tau = np.asarray(q), np.asarray(v), np.asarray(tau)
+        if status == 2:
+            nq, nv = self.model.nq, self.model.nv
+            if tau.shape != (nv,):
+                raise ValueError(f"tau must have nv = {nv} values, got shape {tau.shape}")
+            raise ValueError(f"forward_dynamics of '{self.name}' wants q ({nq},) and v ({nv},); "
+                             f"got {np.shape(q)} and {np.shape(v)}")
+        raise SimulationError(f"the mass matrix is not positive definite at q = {q}", state=(q, v))
+
+    def _forward_dynamics_reference(self, q, v, tau):
+        """:meth:`forward_dynamics` on the reference engine: ``M_total`` and ``b`` from
+        Pinocchio's Jacobians, a Cholesky solve."""
+        M, b = self._assemble(q, v, self.workspace().data)
         # Cholesky solve reading the upper triangle only (Pinocchio's CRBA fills that one).
         _, qdd, info = dposv(M, tau - b, lower=0)
         if info != 0:
