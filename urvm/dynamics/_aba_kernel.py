@@ -25,7 +25,7 @@ import math
 import numpy as np
 from numba import njit, types
 from numba.core import cgutils
-from numba.core.imputils import impl_ret_borrowed
+from numba.core.imputils import impl_ret_untracked
 from numba.extending import intrinsic
 from numba.np.arrayobj import make_array, populate_array
 
@@ -40,7 +40,10 @@ _quat_rotation = njit(cache=True, inline="always")(quat_rotation_entries)  # R_N
 def _view(typingctx, flat, offset, shape):
     """``flat[offset : offset + prod(shape)].reshape(shape)`` without numba's reshape (a call into
     its C helper, about 70 ns each, where this costs nothing): a C-contiguous view of the 1-D
-    C-contiguous ``flat`` sharing its memory. The caller keeps the range inside ``flat``."""
+    C-contiguous ``flat`` sharing its memory. The view holds no reference (no reference counting,
+    which costs atomic operations on every view): it lives only inside the kernel that carves it,
+    while ``flat``, an argument, is alive, and is never returned. The caller keeps the range
+    inside ``flat``."""
     if not (isinstance(flat, types.Array) and flat.ndim == 1 and flat.layout == "C"
             and isinstance(offset, types.Integer) and isinstance(shape, types.UniTuple)
             and isinstance(shape.dtype, types.Integer)):
@@ -59,9 +62,8 @@ def _view(typingctx, flat, offset, shape):
             strides[k] = step
             step = builder.mul(step, dims[k])
         populate_array(out, data=builder.gep(src.data, [args[1]]), shape=cgutils.pack_array(builder, dims),
-                       strides=cgutils.pack_array(builder, strides), itemsize=src.itemsize, meminfo=src.meminfo,
-                       parent=src.parent)
-        return impl_ret_borrowed(context, builder, view_type, out._getvalue())
+                       strides=cgutils.pack_array(builder, strides), itemsize=src.itemsize, meminfo=None)
+        return impl_ret_untracked(context, builder, view_type, out._getvalue())
 
     return view_type(flat, offset, shape), codegen
 
@@ -276,8 +278,7 @@ def _subspace(kind, axis, S):
 @njit(cache=True)
 def _solve_spd6(A, b, x, L, y):
     """``x = A^-1 b`` by Cholesky for a symmetric positive definite 6 x 6 ``A``; False if it is not
-    (``L`` 6 x 6 and ``y`` 6: scratch)."""
-    L[:] = 0.0
+    (``L`` 6 x 6 and ``y`` 6: scratch; only its lower triangle is written and read)."""
     for j in range(6):
         d = A[j, j]
         for k in range(j):
@@ -415,20 +416,23 @@ def _pass2(topo, axes, inertia, added_mass, tau, Rl, pl, C, P0, IA, P, U, D, u, 
 @njit(cache=True)
 def _pass3(topo, axes, Rl, pl, A, C, U, u, D, S, qdd):
     """Pass 3 of the ABA: the joint accelerations ``qdd`` and body accelerations ``A``, root to
-    leaves, from the root's ``A[1]`` (already solved) and passes 1-2's ``C``, ``U``, ``u``, ``D``."""
+    leaves, from the root's ``A[1]`` (already solved) and passes 1-2's ``C``, ``U``, ``u``, ``D``
+    (``S``: unused scratch, kept for the callers)."""
     n = topo.shape[0] - 1
     for i in range(2, n + 1):
         par, kind, iv = topo[i, 0], topo[i, 1], topo[i, 3]
-        _motion_to_child(Rl[i], pl[i], A[par], A[i])
+        Ai, Ci, Ui = A[i], C[i], U[i]
+        _motion_to_child(Rl[i], pl[i], A[par], Ai)
         acc = 0.0
         for r in range(6):
-            A[i, r] += C[i, r]
-            acc += U[i, r] * A[i, r]
+            Ai[r] += Ci[r]
+            acc += Ui[r] * Ai[r]
         qi = (u[i] - acc) / D[i]
         qdd[iv] = qi
-        _subspace(kind, axes[i], S)
-        for r in range(6):
-            A[i, r] += S[r] * qi
+        o = 0 if kind == PRISMATIC else 3  # S = [axis; 0] or [0; axis]
+        Ai[o] += axes[i, 0] * qi
+        Ai[o + 1] += axes[i, 1] * qi
+        Ai[o + 2] += axes[i, 2] * qi
 
 
 @njit(cache=True, inline="always")

@@ -41,13 +41,15 @@ __all__ = ["HydroOptions", "System", "Workspace"]
 
 
 class Workspace:
-    """What one thread's evaluations of a :class:`System` write: Pinocchio's ``data`` and the
-    external forces handed to RNEA (Pinocchio's ``Data`` beside its ``Model``).
+    """What one thread's evaluations of a :class:`System` write: Pinocchio's ``data``, the
+    external forces handed to RNEA (Pinocchio's ``Data`` beside its ``Model``), and ``plant``,
+    the compiled forward dynamics with this thread's copy of its packed arrays (their scratch
+    part is written by each call; :meth:`System.forward_dynamics`).
 
     Made by :meth:`System.workspace`, one per thread; never shared between threads.
     """
 
-    __slots__ = ("data", "fext", "fext_vectors")
+    __slots__ = ("data", "fext", "fext_vectors", "plant")
 
     def __init__(self, model: pin.Model):
         self.data = model.createData()
@@ -55,6 +57,7 @@ class Workspace:
         for _ in range(model.njoints):
             self.fext.append(pin.Force.Zero())
         self.fext_vectors = [self.fext[j].vector for j in range(model.njoints)]  # views, written in place
+        self.plant = None  # (kernel, ints, floats, nv), made on this thread's first forward_dynamics
 
 
 class System:
@@ -215,9 +218,10 @@ class System:
     def with_engine(self, engine: str) -> "System":
         """The same System computing its fluid share with ``engine``:
 
-        * ``"compiled"`` (the default): Pinocchio's rigid-body ``crba`` and ``nle``, plus the
-          fluid's mass matrix and bias from the compiled recursions of
-          :mod:`urvm.dynamics.articulated` (one call);
+        * ``"compiled"`` (the default): :meth:`forward_dynamics` is the compiled articulated-body
+          algorithm with added mass of :mod:`urvm.dynamics.articulated` (one call); the mass
+          matrix, bias and inverse dynamics are Pinocchio's rigid-body ``crba`` and ``nle``
+          plus the fluid's mass matrix and bias from the same module's compiled recursions;
         * ``"reference"``: Pinocchio's ``computeAllTerms``, its LOCAL Jacobians of every body and
           the hydro forces as one NumPy block product, ``M + sum J^T M_A J`` and ``nle - J^T F``.
 
@@ -249,27 +253,32 @@ class System:
 
     def _plant_kernel(self):
         """``(kernel, ints, floats, nv)``: the compiled forward dynamics of :meth:`forward_dynamics`
-        (:func:`urvm.dynamics._aba_kernel.plant_accelerations` on the predictor's arrays, packed),
-        or ``(None, None, None, nv)`` on the reference engine. Built once, on first use."""
-        try:
-            return self._lazy["plant_kernel"]
-        except KeyError:
-            pass
+        (:func:`urvm.dynamics._aba_kernel.plant_accelerations` on the predictor's arrays, packed by
+        ``pack_plant``), ``floats`` this thread's copy; ``(None, None, None, nv)`` on the reference
+        engine. Made once per thread, kept in its :class:`Workspace`."""
+        ws = self.workspace()
+        if ws.plant is not None:
+            return ws.plant
+        if "plant_kernel" not in self._lazy:  # two threads at once build the same arrays: harmless
+            self._lazy.setdefault("plant_kernel", self._build_plant_kernel())
+        kernel, ints, floats, nv = self._lazy["plant_kernel"]
+        ws.plant = (kernel, ints, None if floats is None else floats.copy(), nv)
+        return ws.plant
+
+    def _build_plant_kernel(self):
         fluid = self._compiled()
-        entry = (None, None, None, self.model.nv)
-        if fluid is not None:
-            kernels = fluid._kernels
-            a = fluid._args
-            ints, floats = kernels.pack_plant(*a[:9], a[12])
-            kernel = kernels.plant_accelerations
-            # Compile (or load) the one signature it is called with, then no other: an argument
-            # of another type (a list, float32, a strided view) raises TypeError at once, and
-            # forward_dynamics converts it, rather than numba compiling a variant for seconds.
-            kernel(ints, floats, pin.neutral(self.model), np.zeros(self.nv), np.zeros(self.nv), np.empty(self.nv))
-            kernel.disable_compile()
-            entry = (kernel, ints, floats, self.nv)
-        self._lazy["plant_kernel"] = entry
-        return entry
+        if fluid is None:
+            return None, None, None, self.model.nv
+        kernels = fluid._kernels
+        a = fluid._args
+        ints, floats = kernels.pack_plant(*a[:9], a[12])
+        kernel = kernels.plant_accelerations
+        # Compile (or load) the one signature it is called with, then no other: an argument of
+        # another type (a list, float32, a strided or read-only view) raises TypeError at once,
+        # and forward_dynamics converts it, rather than numba compiling a variant for seconds.
+        kernel(ints, floats.copy(), pin.neutral(self.model), np.zeros(self.nv), np.zeros(self.nv), np.empty(self.nv))
+        kernel.disable_compile()
+        return kernel, ints, floats, self.nv
 
     def warm_up(self) -> "System":
         """Compile (or load from numba's cache) the compiled engine's kernels now rather than at
@@ -373,8 +382,8 @@ class System:
             The mass matrix is not positive definite at ``q`` (a non-physical model).
         """
         try:
-            kernel, ints, floats, nv = self._lazy["plant_kernel"]
-        except KeyError:
+            kernel, ints, floats, nv = self._local.ws.plant
+        except (AttributeError, TypeError):  # this thread's first evaluation
             kernel, ints, floats, nv = self._plant_kernel()
         if kernel is None:
             return self._forward_dynamics_reference(q, v, tau)
