@@ -22,12 +22,11 @@ import threading
 import numpy as np
 import pytest
 from numba import njit
+from test_articulated import SYSTEMS, _rel, _states
 
 import urvm
 from urvm.dynamics import _aba_kernel
 from urvm.errors import SimulationError
-
-from test_articulated import SYSTEMS, _rel, _states
 
 TOL = 1e-9
 

@@ -68,6 +68,24 @@ def _view(typingctx, flat, offset, shape):
     return view_type(flat, offset, shape), codegen
 
 
+@intrinsic
+def _untracked(typingctx, a):
+    """``a`` itself without its reference: the same array (data, shape, strides) whose views
+    cost no reference counting (atomic operations, which dominated the passes' time). For the
+    array parameters of a kernel, which the caller keeps alive for the call: the alias and its
+    views are used inside the call and never returned."""
+    if not isinstance(a, types.Array):
+        return None
+
+    def codegen(context, builder, signature, args):
+        src = make_array(signature.args[0])(context, builder, args[0])
+        out = make_array(signature.return_type)(context, builder)
+        populate_array(out, data=src.data, shape=src.shape, strides=src.strides, itemsize=src.itemsize, meminfo=None)
+        return impl_ret_untracked(context, builder, signature.return_type, out._getvalue())
+
+    return a(a), codegen
+
+
 @njit(cache=True, inline="always")
 def _cross(a, b, out):
     out[0] = a[1] * b[2] - a[2] * b[1]
@@ -120,6 +138,7 @@ def _inertia_to_parent_add(R, p, Ia, out, X, T):
     diag(R^T, R^T)`` block by block, then the shift, ``[[1, 0], [[p]x, 1]] Z [[1, -[p]x], [0, 1]]``,
     by cross products (``[p]x M`` crosses ``p`` with each column, ``-M [p]x`` with each row).
     No block is assumed symmetric."""
+    R, p, Ia, out, X, T = _untracked(R), _untracked(p), _untracked(Ia), _untracked(out), _untracked(X), _untracked(T)
     # X = Ia diag(R^T, R^T), then T = diag(R, R) X = Z
     for r in range(6):
         for b in range(0, 6, 3):
@@ -168,6 +187,11 @@ def _slot_bias(s, V, oR, inertia, added_mass, damping, buoyancy, quad_ptr, quad_
     Scalar locals and one fused pass over the rows of ``I``, ``M_A`` and ``D``; the element
     transforms ``X`` of quadratic damping are motion transforms, ``[[E, F], [0, E]]``, whose
     zero block is skipped (exactly what the full product gives)."""
+    # untracked aliases of the array arguments (the caller holds them): no reference counting
+    V, oR, inertia, added_mass = _untracked(V), _untracked(oR), _untracked(inertia), _untracked(added_mass)
+    damping, buoyancy = _untracked(damping), _untracked(buoyancy)
+    quad_ptr, quad_mats, fluid, out = _untracked(quad_ptr), _untracked(quad_mats), _untracked(fluid), _untracked(out)
+    work = _untracked(work)
     I = inertia[s]
     MA = added_mass[s]
     DL = damping[s]
@@ -325,6 +349,13 @@ def _pass1(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr, 
     """Joint placements ``Rl, pl``, world rotations ``oR``, twists ``V``, velocity-product
     accelerations ``C`` and the bias forces ``P0`` of the isolated bodies (``_slot_bias``);
     ``work``, ``S``, ``m``, ``t``: scratch (element-wise loops: no temporary arrays)."""
+    # untracked aliases of the array arguments (the caller holds them): no reference counting
+    topo, axes, place, inertia = _untracked(topo), _untracked(axes), _untracked(place), _untracked(inertia)
+    added_mass, damping = _untracked(added_mass), _untracked(damping)
+    buoyancy, quad_ptr, quad_mats, fluid = _untracked(buoyancy), _untracked(quad_ptr), _untracked(quad_mats), _untracked(fluid)
+    q, v = _untracked(q), _untracked(v)
+    Rl, pl, oR, V, C, P0 = _untracked(Rl), _untracked(pl), _untracked(oR), _untracked(V), _untracked(C), _untracked(P0)
+    work = _untracked(work)
     n = topo.shape[0] - 1
     for i in range(1, n + 1):
         par, kind, iq, iv = topo[i, 0], topo[i, 1], topo[i, 2], topo[i, 3]
@@ -380,6 +411,11 @@ def _pass2(topo, axes, inertia, added_mass, tau, Rl, pl, C, P0, IA, P, U, D, u, 
     """Pass 2 of the ABA: articulated inertias ``IA`` and bias forces ``P``, leaves to root (the
     root's stay in ``IA[1]``, ``P[1]``); False when a joint moves no inertia (``D_i <= 0``).
     ``U_i = IA_i S_i`` reads the three columns of the joint's axis (``S_i``'s other entries are zero)."""
+    # untracked aliases of the array arguments (the caller holds them): no reference counting
+    topo, axes, inertia, added_mass = _untracked(topo), _untracked(axes), _untracked(inertia), _untracked(added_mass)
+    tau, Rl = _untracked(tau), _untracked(Rl)
+    pl, C, P0, IA, P, U = _untracked(pl), _untracked(C), _untracked(P0), _untracked(IA), _untracked(P), _untracked(U)
+    D, u, Ia, pa, X6, T6 = _untracked(D), _untracked(u), _untracked(Ia), _untracked(pa), _untracked(X6), _untracked(T6)
     n = topo.shape[0] - 1
     for i in range(1, n + 1):
         IAi, Ii, Mi = IA[i], inertia[i], added_mass[i]
@@ -418,6 +454,9 @@ def _pass3(topo, axes, Rl, pl, A, C, U, u, D, S, qdd):
     """Pass 3 of the ABA: the joint accelerations ``qdd`` and body accelerations ``A``, root to
     leaves, from the root's ``A[1]`` (already solved) and passes 1-2's ``C``, ``U``, ``u``, ``D``
     (``S``: unused scratch, kept for the callers)."""
+    # untracked aliases of the array arguments (the caller holds them): no reference counting
+    topo, axes, Rl, pl, A, C = _untracked(topo), _untracked(axes), _untracked(Rl), _untracked(pl), _untracked(A), _untracked(C)
+    U, u, D, qdd = _untracked(U), _untracked(u), _untracked(D), _untracked(qdd)
     n = topo.shape[0] - 1
     for i in range(2, n + 1):
         par, kind, iv = topo[i, 0], topo[i, 1], topo[i, 3]
