@@ -20,7 +20,6 @@ import json
 import os
 import sys
 import time
-import timeit
 
 import numpy as np
 import pinocchio as pin
@@ -35,7 +34,8 @@ except ImportError:  # run as a script from the folder
 
 
 def best_us(fn, number=2000, repeat=7) -> float:
-    return min(timeit.repeat(fn, number=number, repeat=repeat)) / number * 1e6
+    """Best CPU time of ``number`` calls over ``repeat`` tries, µs a call (as :func:`best_cpu_us`)."""
+    return best_cpu_us(fn, number, repeat)
 
 
 MUJOCO_FORWARD_OVER_ABA = 1.9  # mj_forward 2.9 us = 1.9 x pin.aba, quoted in issue 17 (not measured here)
