@@ -16,6 +16,15 @@ The arrays of the compiled model (built by :class:`~urvm.dynamics.articulated.Co
 * quadratic / forward-speed damping elements sorted by slot, ``quad_ptr (n_slots+1)`` their
   ranges and ``quad_mats (m, 3, 6, 6)`` = [X element <- joint, D_quad, D_lfs];
 * ``arm_roots (n_arms, r)`` (-1 padded), ``arm_mount (n_arms, 3)``; ``fluid`` = [g_N, v_current_N].
+
+The plant's forward dynamics (:func:`plant_accelerations`, what ``System.forward_dynamics``
+calls) reads the same arrays packed in two by :func:`pack_plant` and carves them back with
+:func:`_view`, which costs nothing where numba's ``reshape`` costs about 70 ns a view.
+
+Speed notes (measured in docs/benchmarks.md, section 4): numba counts references of every array
+view with atomic operations, so the passes first take untracked aliases of their array
+arguments (:func:`_untracked`); slice assignments (``a[i] = b``, ``a[0:3] += t``) cost tens of
+ns each or allocate, so the hot loops assign element by element. No ``fastmath``.
 """
 
 from __future__ import annotations
@@ -348,7 +357,8 @@ def _pass1(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr, 
            work, S, m, t):
     """Joint placements ``Rl, pl``, world rotations ``oR``, twists ``V``, velocity-product
     accelerations ``C`` and the bias forces ``P0`` of the isolated bodies (``_slot_bias``);
-    ``work``, ``S``, ``m``, ``t``: scratch (element-wise loops: no temporary arrays)."""
+    ``work``: scratch; ``S``, ``m``, ``t``: unused, kept for the callers (element-wise loops, no
+    temporary arrays)."""
     # untracked aliases of the array arguments (the caller holds them): no reference counting
     topo, axes, place, inertia = _untracked(topo), _untracked(axes), _untracked(place), _untracked(inertia)
     added_mass, damping = _untracked(added_mass), _untracked(damping)
