@@ -43,7 +43,8 @@ out = {}
 for mod in ("urvm.dynamics._aba_kernel", "urvm.control._smc_kernel", "urvm.sim._loop_kernel"):
     m = sys.modules.get(mod)
     for k, v in vars(m).items() if m else ():
-        if isinstance(v, CPUDispatcher) and v.__module__ == mod and v.signatures:
+        # the entry points only: a kernel's private helpers hold versions after a compile, not after a cache load
+        if isinstance(v, CPUDispatcher) and v.__module__ == mod and v.signatures and not k.startswith("_"):
             out[k] = len(v.signatures)
 print(json.dumps(out))
 """
@@ -63,7 +64,7 @@ def test_reproduce_compiles_only_the_kernels_its_runs_call(tmp_path):
     (7 s of CPU cold, only a feedforward calls it), the batch predictor or the compiled loop.
     After the warm-up *and* the runs each of the four holds one compiled version: the warm-up
     called them with the very types the runs pass (a second version would be a second compile)."""
-    expected = {"mass_and_bias": 1, "forward_dynamics": 1, "body_forces": 1, "smc_step": 1}
+    expected = {"mass_and_bias": 1, "plant_accelerations": 1, "body_forces": 1, "smc_step": 1}
     assert _compiled_after(tmp_path, ["none", "smc", "hinf", "smc+hinf"], run=False) == expected
     assert _compiled_after(tmp_path, ["none", "smc"], run=True) == expected
 
@@ -72,7 +73,7 @@ def test_a_feedforward_run_also_warms_the_predictor(tmp_path):
     """``+ff`` runs call the coupling predictor (urvm.control.feedforward): its kernel joins the
     warm-up, once, and the run compiles nothing more."""
     got = _compiled_after(tmp_path, ["none", "smc+ff"], run=True)
-    assert got == {"mass_and_bias": 1, "forward_dynamics": 1, "body_forces": 1, "predict": 1, "smc_step": 1}
+    assert got == {"mass_and_bias": 1, "plant_accelerations": 1, "body_forces": 1, "predict": 1, "smc_step": 1}
 
 
 def test_a_line_moves_while_the_kernels_compile(monkeypatch):
@@ -258,7 +259,7 @@ def test_a_cold_cache_with_a_spare_core_compiles_in_two_processes(monkeypatch, t
     monkeypatch.setattr(R, "_warm_smc", lambda sc, name, ticker: calls.append(("smc", name)))
     R._prewarm([load_scenario("paper")], ["none", "smc"], None, say, parallel=True)
     assert marker.read_text() == "paper smc"
-    assert calls == [("predictor", ("mass_and_bias", "forward_dynamics")), ("plant", True), ("smc", "smc")]
+    assert calls == [("predictor", ("mass_and_bias", "plant_accelerations")), ("plant", True), ("smc", "smc")]
     assert any("in two processes" in n for n in heard)
 
 

@@ -85,7 +85,7 @@ _notice = _print_notice
 #: for the junction wrench), the predictor's (the controllers that predict the coupling: the
 #: feedforward) and the batch predictor (benchmarks and batch users).
 KERNEL_GROUPS = {
-    "plant": ("mass_and_bias", "forward_dynamics", "body_forces"),
+    "plant": ("mass_and_bias", "plant_accelerations", "body_forces"),
     "predict": ("predict",),
     "batch": ("predict_batch",),
 }
@@ -117,7 +117,7 @@ def _compile():
     return _kernels
 
 
-def numba_cached(module, names=("forward_dynamics",)) -> bool:
+def numba_cached(module, names=("plant_accelerations",)) -> bool:
     """Whether numba's cache (wherever numba put it: beside the source, or the user-wide cache
     when the package folder is read-only) holds the kernels ``names`` of ``module``."""
     try:
@@ -270,11 +270,10 @@ class CouplingPredictor:
                 self.hydro_forces(q, v, v)
             elif name == "mass_and_bias":
                 self.fluid_terms(q, v, np.zeros((self.nv, self.nv)), v.copy())
-            elif name == "forward_dynamics":
-                model = self.system.model
-                data = model.createData()  # the arrays exactly as the plant passes them (same numba signature)
-                kernel, args = self.plant_forward_dynamics_kernel()
-                kernel(*args, q, v, v, pin.crba(model, data, q), pin.nonLinearEffects(model, data, q, v), np.empty(self.nv))
+            elif name == "plant_accelerations":
+                a = self._args  # packed as System.forward_dynamics packs them (the same numba signature)
+                ints, floats = self._kernels.pack_plant(*a[:9], a[12])
+                self._kernels.plant_accelerations(ints, floats, q, v, v, np.empty(self.nv))
             else:
                 raise ValueError(f"no kernel {name!r}; the kernels: {[k for g in KERNEL_GROUPS.values() for k in g]}")
 
@@ -381,14 +380,6 @@ class CouplingPredictor:
         force with the bias acceleration (what :class:`System` adds to Pinocchio's ``crba`` and
         ``nle``). ``M`` must be a C-contiguous (nv, nv) float array."""
         self._kernels.mass_and_bias(*self._fluid_args, q, v, M, b)
-
-    def plant_forward_dynamics_kernel(self):
-        """``(kernel, args)`` of the plant's forward dynamics, for its hot path:
-        ``kernel(*args, q, v, tau, M_rigid, nle, qdd_out)`` writes ``qdd = M_total^-1 (tau - b)``
-        from Pinocchio's rigid-body ``M_rigid`` (upper triangle, as ``pin.crba`` fills it) and
-        ``nle`` with the fluid's share added and a Cholesky solve, in one compiled call, and
-        returns False when the total mass matrix is not positive definite."""
-        return self._kernels.forward_dynamics, self._fluid_args
 
     def hydro_forces(self, q, v, qdd) -> tuple[np.ndarray, np.ndarray]:
         """What the plant's RNEA junction needs at the accelerations ``qdd``.

@@ -320,7 +320,7 @@ def _prewarm(scenarios, names, make_controller, say=None, parallel: bool = False
                                    + (" in two processes" if helper else "") + " (once after installing)")
                 try:
                     # the other process compiles the bodies' forces (and the SMC step): here the rest
-                    plant.predictor().warm_up(kernels=("mass_and_bias", "forward_dynamics"))
+                    plant.predictor().warm_up(kernels=("mass_and_bias", "plant_accelerations"))
                 finally:
                     if helper is not None:
                         helper.join()
