@@ -47,7 +47,6 @@ from __future__ import annotations
 
 import sys
 from contextlib import contextmanager
-from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -120,10 +119,19 @@ def _compile():
 def numba_cached(module, names=("plant_accelerations",)) -> bool:
     """Whether numba's cache (wherever numba put it: beside the source, or the user-wide cache
     when the package folder is read-only) holds the kernels ``names`` of ``module``."""
+    return all(dispatcher_cached(getattr(module, n)) for n in names)
+
+
+def dispatcher_cached(dispatcher) -> bool:
+    """Whether numba's cache holds a compiled version of ``dispatcher`` for this source: an index
+    with entries whose stamp matches the file (an index file alone is not enough: a flushed
+    cache, or one of an older source, has an index and nothing to load)."""
     try:
-        return all(Path(getattr(module, n)._cache._cache_file._index_path).is_file() for n in names)
+        return bool(dispatcher._cache._cache_file._load_index())
     except AttributeError:  # another numba: say nothing rather than something wrong
         return True
+    except Exception:  # noqa: BLE001 - an unreadable index: numba compiles, so say so
+        return False
 
 
 def kernels_cached(groups=("plant",)) -> bool:

@@ -104,12 +104,9 @@ def kernels_cached() -> bool:
 
 
 def _cached(dispatcher) -> bool:
-    try:
-        from pathlib import Path
+    from urvm.dynamics.articulated import dispatcher_cached
 
-        return Path(dispatcher._cache._cache_file._index_path).is_file()
-    except AttributeError:
-        return True
+    return dispatcher_cached(dispatcher)
 
 
 # ------------------------------------------------------------------------------ what the kernel gets
