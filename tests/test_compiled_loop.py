@@ -92,12 +92,15 @@ def test_integrate_and_tangent_equal_pinocchio(kernel):
 
 
 def test_plant_rhs_equals_the_plant(kernel):
-    """The kernel's right-hand side (the ABA with added mass) against System.forward_dynamics, 1e-9 relative."""
+    """The kernel's right-hand side (the ABA with added mass) against the reference engine's
+    forward dynamics (Pinocchio's CRBA and nle with the fluid's Jacobian sums, an independent
+    path: the compiled System.forward_dynamics runs the same passes as the kernel), 1e-9 relative."""
     for name, options in (("paper", {}), ("paper", {"current_N": (0.3, 0.1, 0.0)}), ("workclass-oberon7", {})):
         system = urvm.load_system(name)
         if options:
             system = system.with_options(**options)
         args = system.predictor()._args
+        reference = system.with_engine("reference")
         ws = kernel._workspace(args[0].shape[0] - 1)
         rng = np.random.default_rng(5)
         for _ in range(20):
@@ -105,7 +108,7 @@ def test_plant_rhs_equals_the_plant(kernel):
             v, tau = 0.3 * rng.normal(size=system.nv), 20 * rng.normal(size=system.nv)
             qdd = np.empty(system.nv)
             assert kernel.aba_forward(*args, q, v, tau, qdd, ws)
-            ref = system.forward_dynamics(q, v, tau)
+            ref = reference.forward_dynamics(q, v, tau)
             np.testing.assert_allclose(qdd, ref, rtol=1e-9, atol=1e-9 * np.abs(ref).max())
 
 
