@@ -76,3 +76,26 @@ def test_a_slow_controller_is_left_alone_and_nothing_is_reported(caplog):
         ctrl = HinfController.from_statespace(control.append(*[K] * 6), 0.02)
     assert ctrl.residualized_modes == 0
     assert not [r for r in caplog.records if "residualized" in r.getMessage()]
+
+
+def test_the_test_vehicles_inertia_is_the_published_one_turned_into_frd():
+    """sf30k_linear_model's docstring: the published (ROS body axes) rigid inertia and added mass
+    turned into FRD, a rotation by pi about x. The expected inertia is built independently with
+    Pinocchio: the rigid body as ``pin.Inertia`` (centre of mass at the origin) moved by
+    ``SE3(Rx(pi), 0).act``, the symmetrized added mass by the same rotation's 6 x 6 motion
+    transform, ``X M_A X^T``. The model's inertia is read back from ``B = [M^-1; 0]``. Tolerance
+    1e-9 relative: one 6 x 6 inversion of a matrix of condition ~30 (round-off ~1e-14)."""
+    import pinocchio as pin
+
+    from urvm.control.hinf.mixed_sensitivity import sf30k_linear_model
+    from urvm.model import published as pub
+
+    to_frd = pin.SE3(pin.utils.rpyToMatrix(np.pi, 0.0, 0.0), np.zeros(3))
+    rigid = to_frd.act(pin.Inertia(pub.SF30K_MASS, np.zeros(3), pub.sf30k_inertia_matrix())).matrix()
+    X = to_frd.action
+    added = X @ (0.5 * (pub.SF30K_ADDED_MASS + pub.SF30K_ADDED_MASS.T)) @ X.T
+    M = np.linalg.inv(np.asarray(sf30k_linear_model().B)[:6, :6])
+    np.testing.assert_allclose(M, rigid + added, rtol=1e-9, atol=1e-9 * np.abs(rigid + added).max())
+    # by hand: y and z reverse, so the surge-sway added mass changes sign, sway-heave's does not
+    assert M[0, 1] - rigid[0, 1] == pytest.approx(-pub.SF30K_ADDED_MASS[0, 1], rel=1e-9)
+    assert M[1, 2] - rigid[1, 2] == pytest.approx(pub.SF30K_ADDED_MASS[1, 2], rel=1e-9)
