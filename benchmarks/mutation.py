@@ -35,7 +35,7 @@ two-core machine) and has no sampling. This runner
 A mutant is *killed* when pytest fails (any non-zero exit) or overruns its time limit
 (``timeout``, counted as killed, as both tools do); it *survives* when every test passes. A
 survivor is either killed by a new test (``tests/test_mutation_kills_*.py``) or listed in
-:data:`EQUIVALENT` with the reason it cannot change any result. Before a module's mutants, an
+:data:`EQUIVALENTS` with the reason it cannot change any result. Before a module's mutants, an
 unmutated run of the same unparsed source checks that the copy passes (``baseline``); its time
 sets the limit (4x + 60 s).
 """
@@ -73,38 +73,84 @@ MODULES: dict[str, tuple[str, ...]] = {
     "urvm/control/hinf/controller.py": ("tests/test_combined.py", "tests/test_readings.py", "tests/test_mutation_kills_hinf_design.py"),
     "urvm/hydro/geometry.py": ("tests/test_geometry.py", "tests/test_mutation_kills_geometry.py"),
     "urvm/studies/validation/metrics.py": ("tests/test_validation.py", "tests/test_mutation_kills_validation.py"),
-    "urvm/dynamics/articulated.py": ("tests/test_articulated.py",),
+    "urvm/dynamics/articulated.py": ("tests/test_articulated.py", "tests/test_feedforward.py",
+                                     "tests/test_mutation_kills_articulated.py"),
+    # the rest of the H-infinity synthesis: the LMI and the Riccati routes on the test problems
+    **{f"urvm/control/hinf/{name}.py": ("tests/test_hinf_lmi.py", "tests/test_hinf_fast.py",
+                                        "tests/test_mutation_kills_hinf_design.py")
+       for name in ("partition", "lmis", "reconstruction", "synthesis", "riccati", "norms")},
     # the kernels: held equal to their reference implementations
     "urvm/control/_smc_kernel.py": ("tests/test_smc.py::test_compiled_step_equals_the_reference_step",
                                     "tests/test_smc_literal_bound.py::test_compiled_literal_step_equals_the_reference_step"),
     # the feedforward mode is held by tests/test_feedforward.py; the batch test and the closed-loop
     # run take minutes with the kernels interpreted (NUMBA_DISABLE_JIT)
     "urvm/dynamics/_aba_kernel.py": ("tests/test_articulated.py", "tests/test_feedforward.py",
+                                     "tests/test_mutation_kills_articulated.py",
                                      "-k", "not batch and not reduces_the_station_keeping"),
 }
 KERNELS = ("urvm/control/_smc_kernel.py", "urvm/dynamics/_aba_kernel.py")
 
-# Surviving mutants that cannot change any result, by id (path:line:col:operator), with why.
-EQUIVALENT: dict[str, str] = {
-    "urvm/sim/metrics.py:134:16:Add->Sub":
-        "(e - pi) mod 2 pi = (e + pi) mod 2 pi: the two shifts differ by 2 pi, so the wrapped angle is the same",
-    "urvm/control/combined.py:70:20:Gt->GtE":
-        "> and >= differ only when |ratio - k| equals 1e-9 ratio exactly, a float no pair of periods hits",
-    **{f"urvm/control/smc.py:{line}:13:Add->Sub": "(x - pi) mod 2 pi = (x + pi) mod 2 pi: the same wrapped angle"
-       for line in (262, 263, 264)},
-    "urvm/control/combined.py:190:11:GtE->Gt":
-        ">= 1 and > 1 differ only at a spectral radius of exactly 1.0, which a computed eigenvalue never is",
-    "urvm/hydro/geometry.py:208:37:const 0->1":
-        "on a coordinate axis the largest entry of the unit vector is exactly +-1.0 (x/|x| is exact, and an off-axis "
-        "part small enough for allclose leaves the norm 1.0), so '< 0' and '< 1' decide alike",
-    "urvm/dynamics/plant.py:483:47:MatMult-swap":
-        "the hydro table's MA is symmetrized when it is built (0.5 (MA + MA^T)), so v @ MA = MA @ v",
-    "urvm/control/smc.py:391:11:Eq->NotEq":
-        "the SVD fallback of a symmetric positive semi-definite D gives its largest eigenvalue too: only the speed differs",
-    "urvm/control/hinf/mixed_sensitivity.py:346:24:Mult->Div": "z_g = 0 in the test model: z_g W = z_g / W = 0",
-    "urvm/control/combined.py:98:8:AugAdd->Sub":
-        "counting down samples the outer loop at k = 0, -N, -2N...: Python's % makes that every N steps too",
-}
+# Surviving mutants that cannot change any result, with why. An entry names its mutant by what
+# does not move when lines are added above it: the module, the operator, the mutated expression
+# as ``ast.unparse`` shows it (``--list``'s first quoted text) and a piece of its source line;
+# ``--check-equivalent`` (and tests/test_mutation_kills_equivalents.py) fails when an entry
+# matches another number of mutants than its ``count``.
+@dataclass(frozen=True)
+class Equivalent:
+    path: str
+    op: str
+    before: str
+    line: str  # a substring of the mutated node's (stripped) source line
+    reason: str
+    count: int = 1  # how many mutants it names (the same line in two methods)
+
+    def matches(self, m: "Mutant") -> bool:
+        return m.path == self.path and m.op == self.op and m.before == self.before and self.line in m.source
+
+
+EQUIVALENTS: tuple[Equivalent, ...] = (
+    Equivalent("urvm/sim/metrics.py", "Add->Sub", "e[:, 3:] + np.pi", "e[:, 3:] = (e[:, 3:] + np.pi)",
+               "(e - pi) mod 2 pi = (e + pi) mod 2 pi: the two shifts differ by 2 pi, so the wrapped angle is the same"),
+    Equivalent("urvm/control/combined.py", "Gt->GtE", "abs(ratio - k) > 1e-09 * ratio", "if k < 1 or abs(ratio - k)",
+               "> and >= differ only when |ratio - k| equals 1e-9 ratio exactly, a float no pair of periods hits"),
+    *(Equivalent("urvm/control/smc.py", "Add->Sub", f"ed[{i}] - {a} + math.pi", f"ed[{i}] - {a} + math.pi",
+                 "(x - pi) mod 2 pi = (x + pi) mod 2 pi: the same wrapped angle")
+      for i, a in ((3, "phi"), (4, "theta"), (5, "psi"))),
+    Equivalent("urvm/control/combined.py", "GtE->Gt", "combined.loop_radius >= 1.0", "if combined.loop_radius >= 1.0",
+               ">= 1 and > 1 differ only at a spectral radius of exactly 1.0, which a computed eigenvalue never is"),
+    Equivalent("urvm/hydro/geometry.py", "const 0->1", "0", "n[np.argmax(np.abs(n))] < 0",
+               "on a coordinate axis the largest entry of the unit vector is exactly +-1.0 (x/|x| is exact, and an "
+               "off-axis part small enough for allclose leaves the norm 1.0), so '< 0' and '< 1' decide alike"),
+    Equivalent("urvm/dynamics/plant.py", "MatMult-swap", "self.hydro_table.MA[k] @ data.v[j].vector", "MA[k] @ data.v[j]",
+               "the hydro table's MA is symmetrized when it is built (0.5 (MA + MA^T)), so v @ MA = MA @ v"),
+    Equivalent("urvm/control/smc.py", "Eq->NotEq", "info == 0", "if info == 0",
+               "the SVD fallback of a symmetric positive semi-definite D gives its largest eigenvalue too: only the speed differs"),
+    Equivalent("urvm/control/hinf/mixed_sensitivity.py", "Mult->Div", "z_g * W", "z_g * W - z_b * B",
+               "z_g = 0 in the test model: z_g W = z_g / W = 0"),
+    Equivalent("urvm/control/combined.py", "AugAdd->Sub", "self._k += 1", "self._k += 1",
+               "counting down samples the outer loop at k = 0, -N, -2N...: Python's % makes that every N steps too "
+               "(both forms, the wrench and the set-point one)", count=2),
+)
+
+
+def equivalent_reason(m: "Mutant") -> str | None:
+    """Why mutant ``m`` cannot change a result, or None when it is not listed."""
+    return next((e.reason for e in EQUIVALENTS if e.matches(m)), None)
+
+
+def check_equivalents() -> list[str]:
+    """Each entry of :data:`EQUIVALENTS` against the modules as they are now: the problems (an
+    entry that matches no mutant, or several), empty when every entry names one mutant."""
+    problems, cache = [], {}
+    for e in EQUIVALENTS:
+        if e.path not in cache:
+            cache[e.path] = mutants_of(e.path) if (ROOT / e.path).exists() else []
+        hits = [m for m in cache[e.path] if e.matches(m)]
+        if len(hits) != e.count:
+            problems.append(f"{e.path} {e.op} {e.before!r} in {e.line!r}: matches {len(hits)} mutants "
+                            + ", ".join(f"#{m.index} {m.id}" for m in hits))
+    return problems
+
 
 COPIED = ("urvm", "tests", "models", "benchmarks", "docs", "pyproject.toml", "README.md")
 
@@ -122,9 +168,12 @@ class Mutant:
     op: str
     before: str
     after: str
+    span: tuple[int, int] = (0, 0)  # first and last line of the innermost enclosing statement
+    source: str = ""  # the (stripped) source line the mutated node starts on
 
     @property
     def id(self) -> str:
+        """Where it is now (``path:line:col:op``): for logs; lines move when the file changes."""
         return f"{self.path}:{self.line}:{self.col}:{self.op}"
 
 
@@ -149,11 +198,22 @@ class _Mutator(ast.NodeTransformer):
     """Walks a module in a fixed order; counts mutation sites, and applies the one numbered
     ``target`` (-1: apply none, only collect)."""
 
-    def __init__(self, target: int = -1):
+    def __init__(self, target: int = -1, lines: list[str] | None = None):
         self.target = target
+        self.lines = lines or []
         self.count = 0
-        self.sites: list[tuple[int, int, str, str, str]] = []  # line, col, op, before, after
+        self.sites: list[tuple] = []  # line, col, op, before, after, span, source line
         self.applied = False
+        self._stmt = (0, 0)
+
+    def visit(self, node):
+        if isinstance(node, ast.stmt):  # the innermost statement: what a test must execute to reach a site
+            outer, self._stmt = self._stmt, (node.lineno, node.end_lineno or node.lineno)
+            try:
+                return super().visit(node)
+            finally:
+                self._stmt = outer
+        return super().visit(node)
 
     # regions never mutated
     def visit_Raise(self, node):
@@ -208,7 +268,9 @@ class _Mutator(ast.NodeTransformer):
                 after = _src(make(copy.deepcopy(node)))
             except Exception:  # noqa: BLE001 - a site that cannot be shown is still a site
                 after = "?"
-            self.sites.append((getattr(node, "lineno", 0), getattr(node, "col_offset", 0), op, before, after))
+            line = getattr(node, "lineno", 0)
+            source = self.lines[line - 1].strip() if 0 < line <= len(self.lines) else ""
+            self.sites.append((line, getattr(node, "col_offset", 0), op, before, after, self._stmt, source))
             return None
         if index == self.target:
             self.applied = True
@@ -315,9 +377,9 @@ def _src(node) -> str:
 
 def mutants_of(path: str) -> list[Mutant]:
     """Every mutant of a module, in traversal order."""
-    tree = ast.parse((ROOT / path).read_text())
-    m = _Mutator(-1)
-    m.visit(tree)
+    text = (ROOT / path).read_text()
+    m = _Mutator(-1, text.splitlines())
+    m.visit(ast.parse(text))
     return [Mutant(path, i, *site) for i, site in enumerate(m.sites)]
 
 
@@ -356,8 +418,52 @@ def _make_copy(workdir: Path) -> Path:
     return repo
 
 
-def _run_child(repo: Path, tests, log: Path, env: dict, timeout: float) -> tuple[str, float]:
-    """Fork a pytest run in ``repo``; return (outcome, seconds)."""
+class _LineTrace:
+    """A pytest plugin for the baseline run: which lines of one file each test executes.
+
+    ``sys.settrace`` with a global tracer that declines every frame of another file, so only the
+    target's own frames are traced line by line. Lines executed outside a test (collection, the
+    imports of the test modules) are kept under the test id ``""``."""
+
+    def __init__(self, target: Path):
+        self.targets = {str(target), os.path.realpath(target)}
+        self.current = ""
+        self.lines: dict[str, set[int]] = {}
+        self.items: list[str] = []
+
+    def _global(self, frame, event, arg):
+        if frame.f_code.co_filename not in self.targets:
+            return None
+        hit = self.lines.setdefault(self.current, set())
+        hit.add(frame.f_lineno)
+
+        def local(frame, event, arg):
+            if event == "line":
+                hit.add(frame.f_lineno)
+            return local
+        return local
+
+    def start(self):
+        import threading
+        sys.settrace(self._global)
+        threading.settrace(self._global)
+
+    def pytest_collection_finish(self, session):
+        self.items = [item.nodeid for item in session.items]
+
+    def pytest_runtest_logstart(self, nodeid, location):
+        self.current = nodeid  # setup, call and teardown of the item
+
+    def pytest_runtest_logfinish(self, nodeid, location):
+        self.current = ""
+
+    def dump(self, path: Path):
+        path.write_text(json.dumps(dict(items=self.items, lines={k: sorted(v) for k, v in self.lines.items()})))
+
+
+def _run_child(repo: Path, tests, log: Path, env: dict, timeout: float, trace: tuple[Path, Path] | None = None) -> tuple[str, float]:
+    """Fork a pytest run in ``repo``; return (outcome, seconds). ``trace = (target, out)``:
+    record which lines of ``target`` each test executes into ``out`` (JSON, :class:`_LineTrace`)."""
     t0 = time.monotonic()
     pid = os.fork()
     if pid == 0:  # the child
@@ -372,7 +478,15 @@ def _run_child(repo: Path, tests, log: Path, env: dict, timeout: float) -> tuple
             sys.path.insert(0, str(repo))
             sys.dont_write_bytecode = True
             import pytest
-            rc = pytest.main(["-x", "-q", "-p", "no:cacheprovider", "--no-header", *tests])
+            plugins = []
+            if trace is not None:
+                tracer = _LineTrace(trace[0])
+                plugins.append(tracer)
+                tracer.start()
+            rc = pytest.main(["-x", "-q", "-p", "no:cacheprovider", "--no-header", *tests], plugins=plugins)
+            if trace is not None:
+                sys.settrace(None)
+                tracer.dump(trace[1])
             sys.stdout.flush()
             sys.stderr.flush()
             os._exit(int(rc))
@@ -397,27 +511,67 @@ def _run_child(repo: Path, tests, log: Path, env: dict, timeout: float) -> tuple
         time.sleep(0.2)
 
 
+def _split_args(tests) -> tuple[list[str], list[str]]:
+    """pytest arguments -> (options such as ``-k EXPR``, test paths and node ids)."""
+    options, paths, it = [], [], iter(tests)
+    for t in it:
+        if t.startswith("-"):
+            options.append(t)
+            if t in ("-k", "-m"):
+                options.append(next(it))
+        else:
+            paths.append(t)
+    return options, paths
+
+
+def _test_order(site_span, trace: dict) -> list[str] | None:
+    """The baseline's tests, those that execute the site's statement first (then the others, in
+    their order), or None when no test, and no import, executes it."""
+    lo, hi = site_span
+    reach = lambda lines: any(lo <= n <= hi for n in lines)  # noqa: E731
+    if reach(trace["lines"].get("", ())):
+        return list(trace["items"])  # import-time code: every test depends on it
+    first = [t for t in trace["items"] if reach(trace["lines"].get(t, ()))]
+    if not first:
+        return None
+    return first + [t for t in trace["items"] if t not in set(first)]
+
+
 @dataclass
 class ModuleResult:
     path: str
     total: int
     sampled: list[int]
-    outcomes: dict[str, str] = field(default_factory=dict)  # mutant id -> outcome
+    outcomes: dict[int, str] = field(default_factory=dict)  # mutant index -> outcome
     baseline_s: float = 0.0
+    mutants: list[Mutant] = field(default_factory=list)
 
     def row(self) -> dict:
-        killed = sum(o in ("killed", "timeout") for o in self.outcomes.values())
-        survivors = [i for i, o in self.outcomes.items() if o == "survived"]
-        equivalent = sum(i in EQUIVALENT for i in survivors)
-        n = len(self.outcomes)
-        score = (killed / (n - equivalent)) if n - equivalent else 1.0
-        return dict(module=self.path, mutants=n, of=self.total, killed=killed, equivalent=equivalent,
-                    survived=len(survivors) - equivalent, score=round(100 * score, 1),
-                    sampled=len(self.sampled) < self.total)
+        return _row(self.path, self.total, {self.mutants[i]: o for i, o in self.outcomes.items()})
+
+
+def _row(path: str, total: int, outcomes: dict) -> dict:
+    """One table row from {Mutant: outcome}."""
+    killed = sum(o in ("killed", "timeout") for o in outcomes.values())
+    survivors = [m for m, o in outcomes.items() if o in ("survived", "unreached")]
+    equivalent = sum(equivalent_reason(m) is not None for m in survivors)
+    n = len(outcomes)
+    score = (killed / (n - equivalent)) if n - equivalent else 1.0
+    return dict(module=path, mutants=n, of=total, killed=killed, equivalent=equivalent,
+                survived=len(survivors) - equivalent, unreached=sum(o == "unreached" for o in outcomes.values()),
+                score=round(100 * score, 1), sampled=n < total,
+                survivors=[f"#{m.index} {m.id}  {m.before!r} -> {m.after!r}" for m in survivors if equivalent_reason(m) is None])
 
 
 def run_module(path: str, *, sample: int, seed: int, workdir: Path, only: list[int] | None = None,
-               tests=None, log=print) -> ModuleResult:
+               tests=None, log=print, order: bool = True, run_unreached: bool = False) -> ModuleResult:
+    """Run a module's mutants (a sample, ``only`` these indices, or all) against its tests.
+
+    ``order``: the baseline records which lines each test executes (:class:`_LineTrace`); each
+    mutant then runs every test still, with ``-x``, but those that execute its statement first
+    (a killed mutant stops at its first failing test). A mutant whose statement no test (and no
+    import) executes in the baseline cannot be caught by these tests: it is counted as
+    ``unreached`` (a survivor) without a run, unless ``run_unreached``."""
     # pytest arguments: test files (a file not written yet is left out), node ids, -k expressions
     tests = [t for t in (MODULES.get(path, ()) if tests is None else tests)
              if not t.endswith(".py") or (ROOT / t).exists()]
@@ -428,7 +582,7 @@ def run_module(path: str, *, sample: int, seed: int, workdir: Path, only: list[i
         chosen = sorted(random.Random(f"{seed}:{path}").sample(range(len(all_mutants)), sample))
     else:
         chosen = list(range(len(all_mutants)))
-    result = ModuleResult(path, len(all_mutants), chosen)
+    result = ModuleResult(path, len(all_mutants), chosen, mutants=all_mutants)
     repo = workdir / "repo"
     if not repo.exists():
         repo = _make_copy(workdir)
@@ -448,21 +602,41 @@ def run_module(path: str, *, sample: int, seed: int, workdir: Path, only: list[i
     logs = workdir / "logs"
     logs.mkdir(exist_ok=True)
     stem = path.replace("/", "_")
+    options, _ = _split_args(tests)
     try:
-        target.write_text(mutated_source(path, -1))
-        outcome, seconds = _run_child(repo, tests, logs / f"{stem}.baseline.log", env, timeout=3600)
+        unparsed = mutated_source(path, -1)
+        target.write_text(unparsed)
+        trace_file = logs / f"{stem}.trace.json"
+        outcome, seconds = _run_child(repo, tests, logs / f"{stem}.baseline.log", env, timeout=3600,
+                                      trace=(target, trace_file) if order else None)
         result.baseline_s = seconds
         log(f"[{path}] baseline {outcome} in {seconds:.0f} s ({len(chosen)} of {len(all_mutants)} mutants)")
         if outcome != "survived":
             raise RuntimeError(f"{path}: the unmutated copy fails its tests, see {logs / (stem + '.baseline.log')}")
+        trace = json.loads(trace_file.read_text()) if order else None
+        if order:  # the sites' statements in the unparsed copy's lines (the same traversal, other line numbers)
+            m = _Mutator(-1)
+            m.visit(ast.parse(unparsed))
+            spans = [site[5] for site in m.sites]
+            if [site[2] for site in m.sites] != [mu.op for mu in all_mutants]:
+                raise RuntimeError(f"{path}: the unparsed source has other mutation sites")
         limit = 4 * seconds + 60
         for index in chosen:
             mutant = all_mutants[index]
+            run = tests
+            if order:
+                ordered = _test_order(spans[index], trace)
+                if ordered is None and not run_unreached:
+                    result.outcomes[index] = "unreached"
+                    log(f"  {'unreached':9s} {0:5.0f} s  #{index} {mutant.id}  {mutant.before!r} -> {mutant.after!r}"
+                        + (" (equivalent)" if equivalent_reason(mutant) else ""))
+                    continue
+                run = options + (ordered or trace["items"])
             target.write_text(mutated_source(path, index))
-            outcome, seconds = _run_child(repo, tests, logs / f"{stem}.{index}.log", env, timeout=limit)
-            result.outcomes[mutant.id] = outcome
-            mark = " (equivalent)" if outcome == "survived" and mutant.id in EQUIVALENT else ""
-            log(f"  {outcome:8s} {seconds:5.0f} s  #{index} {mutant.id}  {mutant.before!r} -> {mutant.after!r}{mark}")
+            outcome, seconds = _run_child(repo, run, logs / f"{stem}.{index}.log", env, timeout=limit)
+            result.outcomes[index] = outcome
+            mark = " (equivalent)" if outcome == "survived" and equivalent_reason(mutant) else ""
+            log(f"  {outcome:9s} {seconds:5.0f} s  #{index} {mutant.id}  {mutant.before!r} -> {mutant.after!r}{mark}")
     finally:
         target.write_text(original)
     return result
@@ -470,31 +644,35 @@ def run_module(path: str, *, sample: int, seed: int, workdir: Path, only: list[i
 
 def table_from_logs(paths, seed: int = 18) -> str:
     """The table of one or more runs' printed logs, a later log's outcome of a mutant replacing
-    an earlier one (a first run, then ``--only`` reruns of its survivors with the new tests)."""
+    an earlier one (a first run, then ``--only`` reruns of its survivors with the new tests).
+    The mutants are looked up by index in the modules as they are now: the logs must be of the
+    current source (a logged id that no longer matches its index is an error)."""
     import re
 
-    line = re.compile(r"^\s+(killed|survived|timeout)\s+\d+ s\s+#(\d+) (\S+?):(\d+):(\d+):(\S+)")
+    line = re.compile(r"^\s+(killed|survived|timeout|unreached)\s+\d+ s\s+#(\d+) (\S+?):(\d+):(\d+):")
     head = re.compile(r"^\[(\S+)\] baseline \w+ in \d+ s \((\d+) of (\d+) mutants\)")
-    outcomes: dict[str, dict[str, str]] = {}
-    totals: dict[str, int] = {}
+    outcomes: dict[str, dict] = {}
+    current: dict[str, list[Mutant]] = {}
     for path in paths:
         for text in Path(path).read_text().splitlines():
             if m := head.match(text):
-                totals[m.group(1)] = int(m.group(3))
+                current.setdefault(m.group(1), mutants_of(m.group(1)))
             elif m := line.match(text):
-                outcome, _, module, ln, col, op = m.groups()
-                op = text.split(f":{ln}:{col}:", 1)[1].split("  ", 1)[0]
-                outcomes.setdefault(module, {})[f"{module}:{ln}:{col}:{op}"] = outcome
-    rows = ["| module | mutants | killed | equivalent | survived | score | sampled |", "|---|---|---|---|---|---|---|"]
+                outcome, index, module, ln, col = m.groups()
+                mutants = current.setdefault(module, mutants_of(module))
+                mutant = mutants[int(index)]
+                if (mutant.line, mutant.col) != (int(ln), int(col)):
+                    raise RuntimeError(f"{path}: {text.strip()[:80]}... is not mutant #{index} of {module} as it is now")
+                outcomes.setdefault(module, {})[mutant] = outcome
+    rows = ["| module | mutants | run | killed | equivalent | survived | score | sampled |",
+            "|---|---|---|---|---|---|---|---|"]
+    left = []
     for module, out in outcomes.items():
-        n = len(out)
-        killed = sum(o != "survived" for o in out.values())
-        equivalent = sum(o == "survived" and i in EQUIVALENT for i, o in out.items())
-        survived = n - killed - equivalent
-        score = 100.0 * killed / (n - equivalent) if n - equivalent else 100.0
-        sampled = f"{n} of {totals.get(module, '?')}, seed {seed}" if n < totals.get(module, n + 1) else "full"
-        rows.append(f"| {module} | {n} | {killed} | {equivalent} | {survived} | {score:.0f} % | {sampled} |")
-    left = [i for out in outcomes.values() for i, o in out.items() if o == "survived" and i not in EQUIVALENT]
+        r = _row(module, len(current[module]), out)
+        sampled = f"sample (seed {seed})" if r["sampled"] else "full"
+        rows.append(f"| {module} | {r['of']} | {r['mutants']} | {r['killed']} | {r['equivalent']} | {r['survived']} "
+                    f"| {r['score']:.0f} % | {sampled} |")
+        left += r["survivors"]
     return "\n".join(rows) + ("\n\nsurvivors:\n" + "\n".join(left) if left else "")
 
 
@@ -510,7 +688,20 @@ def main(argv=None) -> int:
     parser.add_argument("--out", type=Path, default=None, help="write the JSON results here")
     parser.add_argument("--workdir", type=Path, default=None, help="where the copy lives (default: a temp dir)")
     parser.add_argument("--table", nargs="+", metavar="LOG", help="print the table of these runs' logs and stop")
+    parser.add_argument("--check-equivalent", action="store_true",
+                        help="check that every EQUIVALENTS entry names its mutants in the modules as they are now")
+    parser.add_argument("--no-order", action="store_true",
+                        help="no traced baseline: every mutant runs the module's tests in their order")
+    parser.add_argument("--run-unreached", action="store_true",
+                        help="run the mutants that no test executes too (instead of counting them unreached)")
     args = parser.parse_args(argv)
+    if args.check_equivalent:
+        problems = check_equivalents()
+        for e in EQUIVALENTS:
+            hits = [m for m in mutants_of(e.path) if e.matches(m)]
+            print(f"{', '.join(f'#{m.index} {m.id}' for m in hits) or 'NO MUTANT'}  {e.before!r}: {e.reason}")
+        print("\n".join(problems) or "every entry names its mutants")
+        return 1 if problems else 0
     if args.table:
         print(table_from_logs(args.table, args.seed))
         return 0
@@ -528,15 +719,18 @@ def main(argv=None) -> int:
     rows, survivors = [], []
     for path in modules:
         result = run_module(path, sample=args.sample, seed=args.seed, workdir=workdir, only=only,
-                            tests=args.tests, log=lambda s: print(s, flush=True))
-        rows.append(dict(result.row(), outcomes=result.outcomes))
-        survivors += [i for i, o in result.outcomes.items() if o == "survived" and i not in EQUIVALENT]
+                            tests=args.tests, log=lambda s: print(s, flush=True), order=not args.no_order,
+                            run_unreached=args.run_unreached)
+        row = result.row()
+        rows.append(dict(row, outcomes={result.mutants[i].id: o for i, o in result.outcomes.items()}))
+        survivors += row["survivors"]
         if args.out:
             args.out.write_text(json.dumps(dict(rows=rows, survivors=survivors, seed=args.seed), indent=1))
-    print("\n| module | mutants | killed | equivalent | score | sampled |\n|---|---|---|---|---|---|")
+    print("\n| module | mutants | run | killed | equivalent | survived | score | sampled |\n|---|---|---|---|---|---|---|---|")
     for r in rows:
-        sampled = f"{r['mutants']} of {r['of']}, seed {args.seed}" if r["sampled"] else "full"
-        print(f"| {r['module']} | {r['mutants']} | {r['killed']} | {r['equivalent']} | {r['score']} % | {sampled} |")
+        sampled = f"sample (seed {args.seed})" if r["sampled"] else "full"
+        print(f"| {r['module']} | {r['of']} | {r['mutants']} | {r['killed']} | {r['equivalent']} | {r['survived']} "
+              f"| {r['score']} % | {sampled} |")
     if survivors:
         print("\nsurvivors:\n" + "\n".join(survivors))
     return 0 if all(r["score"] >= 85 for r in rows) else 1
