@@ -18,8 +18,9 @@ two-core machine) and has no sampling. This runner
   ``*`` <-> ``/`` (also in ``+=``...), ``**`` -> ``*``, ``A @ B`` -> ``B @ A``, drop a unary minus
   or a ``not``, ``and`` <-> ``or``, a number changed (0 -> 1, 1 -> 0, n -> n + 1 for integers, a
   float negated or 0.0 -> 1.0), ``True`` <-> ``False``, ``min`` <-> ``max``, ``return x`` ->
-  ``return None``. Strings, docstrings, annotations, decorators and ``raise`` statements (error
-  messages) are not mutated;
+  ``return None`` (not for ``return False``, which every caller reads with ``if not``).
+  Strings, docstrings, annotations, decorators and ``raise`` statements (error messages) are
+  not mutated;
 * works on a COPY of the repository per worker (``urvm/``, ``tests/``, ``models/``...), so the
   working tree never changes on disk; each mutant is written into the copy (``ast.unparse``) and
   the original put back after it;
@@ -103,14 +104,28 @@ class Equivalent:
     line: str  # a substring of the mutated node's (stripped) source line
     reason: str
     count: int = 1  # how many mutants it names (the same line in two methods)
+    at: str = ""  # what the line reads from the mutated node on, when ``before`` is there twice
 
     def matches(self, m: "Mutant") -> bool:
-        return m.path == self.path and m.op == self.op and m.before == self.before and self.line in m.source
+        return (m.path == self.path and m.op == self.op and m.before == self.before and self.line in m.source
+                and m.rest.startswith(self.at))
 
 
 EQUIVALENTS: tuple[Equivalent, ...] = (
     Equivalent("urvm/sim/metrics.py", "Add->Sub", "e[:, 3:] + np.pi", "e[:, 3:] = (e[:, 3:] + np.pi)",
                "(e - pi) mod 2 pi = (e + pi) mod 2 pi: the two shifts differ by 2 pi, so the wrapped angle is the same"),
+    *(Equivalent("urvm/sim/metrics.py", op, before, "span = float(t[-1] - t[0]) if len(t) > 1 else 0.0",
+                 "with one sample t[-1] - t[0] is 0.0, the else's span, and no sample takes the else either way",
+                 count=2, at=before + " else")
+      for op, before in (("const 1->0", "1"), ("Gt->GtE", "len(t) > 1"))),
+    Equivalent("urvm/sim/metrics.py", "const 0.0->1.0", "0.0", "return float(abs(y[-1])) if len(y) else 0.0",
+               "an empty signal never gets a result: signal_stats' argmax and wrench_stats' np.max(axis=0) raise on it"),
+    Equivalent("urvm/sim/metrics.py", "const 0.0->1.0", "0.0", "float(np.max(norm)) if len(norm) else 0.0",
+               "an empty history raises at np.max(np.abs(w), axis=0) in the same dict: the else never escapes"),
+    Equivalent("urvm/sim/metrics.py", "const 6->7", "6", 'slice(3, 6), "Nm"',
+               "a wrench has six columns: slice(3, 7) and slice(3, 6) take the same three"),
+    Equivalent("urvm/sim/metrics.py", "GtE->Gt", "t >= float(t_w) - 1e-12", "out[t >= float(t_w) - 1e-12]",
+               ">= and > differ only for a sample exactly 1e-12 s before a waypoint, which no time axis holds"),
     Equivalent("urvm/control/combined.py", "Gt->GtE", "abs(ratio - k) > 1e-09 * ratio", "if k < 1 or abs(ratio - k)",
                "> and >= differ only when |ratio - k| equals 1e-9 ratio exactly, a float no pair of periods hits"),
     *(Equivalent("urvm/control/smc.py", "Add->Sub", f"ed[{i}] - {a} + math.pi", f"ed[{i}] - {a} + math.pi",
@@ -170,6 +185,7 @@ class Mutant:
     after: str
     span: tuple[int, int] = (0, 0)  # first and last line of the innermost enclosing statement
     source: str = ""  # the (stripped) source line the mutated node starts on
+    rest: str = ""  # that line from the node's column on
 
     @property
     def id(self) -> str:
@@ -269,8 +285,9 @@ class _Mutator(ast.NodeTransformer):
             except Exception:  # noqa: BLE001 - a site that cannot be shown is still a site
                 after = "?"
             line = getattr(node, "lineno", 0)
-            source = self.lines[line - 1].strip() if 0 < line <= len(self.lines) else ""
-            self.sites.append((line, getattr(node, "col_offset", 0), op, before, after, self._stmt, source))
+            raw = self.lines[line - 1] if 0 < line <= len(self.lines) else ""
+            col = getattr(node, "col_offset", 0)
+            self.sites.append((line, col, op, before, after, self._stmt, raw.strip(), raw.encode()[col:].decode(errors="replace")))
             return None
         if index == self.target:
             self.applied = True
@@ -356,7 +373,9 @@ class _Mutator(ast.NodeTransformer):
 
     def visit_Return(self, node):
         node = self.generic_visit(node)
-        if node.value is not None and not (isinstance(node.value, ast.Constant) and node.value.value is None):
+        # not ``return None`` itself, nor ``return False``: every caller tests it with ``if not``,
+        # so None would be the same answer (the kernels' "not positive definite")
+        if node.value is not None and not (isinstance(node.value, ast.Constant) and (node.value.value is None or node.value.value is False)):
             new = self._site(node, "return->None", lambda n: ast.Return(value=ast.Constant(value=None)))
             if new is not None:
                 return ast.copy_location(new, node)

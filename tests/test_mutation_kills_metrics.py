@@ -75,3 +75,41 @@ def test_junction_names_come_from_the_system_meta_or_fall_back():
     assert m["junction"]["left"]["force"]["peak_N"] == 0.0
     unnamed = synthetic_result(t, np.zeros((3, 3)), np.zeros((3, 3)), junction=J, meta={"system": {"arms": [{"name": "x"}]}})
     assert list(run_metrics(unnamed)["junction"]) == ["arm0", "arm1"]
+
+
+def test_two_samples_are_one_trapezoid():
+    # the trapezoidal rule on two samples: (y0 + y1) / 2 (t1 - t0) = (1 + 3) / 2 x 2 = 4, exact
+    from urvm.sim.metrics import trapezoid
+
+    assert trapezoid(np.array([1.0, 3.0]), np.array([0.0, 2.0])) == 4.0
+
+
+def test_the_rms_of_a_span_under_a_second_is_still_an_integral():
+    # a ramp 0 -> 1 over 0.5 s: RMS = sqrt((1/T) ∫ (t/T)^2 dt) = 1/sqrt(3) (closed form), the
+    # trapezoid rule on 2001 samples within 1e-6 (error ~ h^2/6 = 1e-8 relative); the final value (1)
+    # would be a different number
+    t = np.linspace(0.0, 0.5, 2001)
+    assert signal_stats(t / 0.5, t, "m")["rms_m"] == pytest.approx(1 / math.sqrt(3), abs=1e-6)
+    W = np.zeros((len(t), 6))
+    W[:, 5] = t / 0.5
+    assert wrench_stats(W, t)["moment"]["rms_Nm"] == pytest.approx(1 / math.sqrt(3), abs=1e-6)
+
+
+def test_no_time_span_gives_the_last_samples_value():
+    # two samples at one instant (a span of 0 s, no integral to take): the RMS and the mean are
+    # the last sample's, as for one sample (test_one_sample_has_its_own_value_as_rms_mean_and_final)
+    t = np.array([1.0, 1.0])
+    assert signal_stats(np.array([0.1, -0.4]), t, "m")["rms_m"] == pytest.approx(0.4)
+    W = np.array([[1.0, 0.0, 0.0, 0.0, 0.0, 0.0], [2.0, -2.0, 1.0, 0.0, 0.0, 0.0]])
+    w = wrench_stats(W, t)["force"]
+    assert w["rms_N"] == pytest.approx(3.0)  # |(2, -2, 1)| = 3
+    assert w["mean_axis_N"] == [2.0, -2.0, 1.0]
+
+
+def test_the_peak_per_axis_is_the_largest_magnitude_on_each_axis():
+    # force (3, -4, 0) N then (-1, 0, 2) N: per axis max |w| = (3, 4, 2); moments zero
+    W = np.array([[3.0, -4.0, 0.0, 0.0, 0.0, 0.0], [-1.0, 0.0, 2.0, 0.0, 0.0, 0.0]])
+    w = wrench_stats(W, np.array([0.0, 1.0]))
+    assert w["force"]["peak_axis_N"] == [3.0, 4.0, 2.0]
+    assert w["force"]["peak_N"] == pytest.approx(5.0)
+    assert w["moment"]["peak_axis_Nm"] == [0.0, 0.0, 0.0]
