@@ -122,6 +122,8 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
                "an empty signal never gets a result: signal_stats' argmax and wrench_stats' np.max(axis=0) raise on it"),
     Equivalent("urvm/sim/metrics.py", "const 0.0->1.0", "0.0", "float(np.max(norm)) if len(norm) else 0.0",
                "an empty history raises at np.max(np.abs(w), axis=0) in the same dict: the else never escapes"),
+    Equivalent("urvm/sim/metrics.py", "const 0.0->1.0", "0.0", '"duration_s": float(t[-1] - t[0]) if len(t) else 0.0',
+               "a result with no sample never gets metrics: signal_stats' argmax raises on it in the same dict"),
     Equivalent("urvm/sim/metrics.py", "const 6->7", "6", 'slice(3, 6), "Nm"',
                "a wrench has six columns: slice(3, 7) and slice(3, 6) take the same three"),
     Equivalent("urvm/sim/metrics.py", "GtE->Gt", "t >= float(t_w) - 1e-12", "out[t >= float(t_w) - 1e-12]",
@@ -416,7 +418,10 @@ def mutated_source(path: str, index: int, root: Path = ROOT) -> str:
 
 def _preload():
     """Import the heavy third-party packages once, in the parent; never urvm."""
-    for name in ("numpy", "scipy.linalg", "scipy.integrate", "scipy.signal", "pinocchio", "pytest", "yaml"):
+    # not numba: it reads NUMBA_DISABLE_JIT and NUMBA_CACHE_DIR when imported, which the children set
+    os.environ.setdefault("MPLBACKEND", "Agg")
+    for name in ("numpy", "scipy.linalg", "scipy.integrate", "scipy.signal", "scipy.stats", "scipy.optimize",
+                 "pinocchio", "pytest", "yaml", "matplotlib.pyplot", "control", "trimesh", "yourdfpy"):
         try:
             __import__(name)
         except Exception:  # noqa: BLE001 - a missing optional package costs only time

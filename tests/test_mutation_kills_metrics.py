@@ -113,3 +113,49 @@ def test_the_peak_per_axis_is_the_largest_magnitude_on_each_axis():
     assert w["force"]["peak_axis_N"] == [3.0, 4.0, 2.0]
     assert w["force"]["peak_N"] == pytest.approx(5.0)
     assert w["moment"]["peak_axis_Nm"] == [0.0, 0.0, 0.0]
+
+
+def test_the_peak_pose_error_per_axis():
+    # three samples; the largest |e| per axis by hand: position (2, 3, 1) m, orientation (0.1, 0.3, 0.2) rad
+    # (small Euler angles, away from the wrap; round-trips through a quaternion to 1e-12)
+    t = np.array([0.0, 1.0, 2.0])
+    pos = np.array([[2.0, 0.0, -1.0], [-1.0, 3.0, 0.0], [0.0, -0.5, 0.5]])
+    eul = np.array([[0.1, 0.0, -0.2], [0.0, -0.3, 0.0], [-0.05, 0.1, 0.1]])
+    m = run_metrics(synthetic_result(t, pos, eul))
+    assert m["position_axis_peak_m"] == pytest.approx([2.0, 3.0, 1.0], abs=1e-12)
+    assert m["orientation_axis_peak_rad"] == pytest.approx([0.1, 0.3, 0.2], abs=1e-12)
+
+
+def test_a_result_without_junction_wrenches_has_no_junction_entries():
+    # a result whose junction history is not (N, n_arms, 6) (no arm recorded): no arm, no entry
+    t = np.array([0.0, 1.0])
+    r = synthetic_result(t, np.zeros((2, 3)), np.zeros((2, 3)))
+    r.junction_wrenches = np.zeros((2, 0))
+    assert run_metrics(r)["junction"] == {}
+
+
+def test_an_improvement_needs_two_finite_areas():
+    # improvement's docstring: None without a basis for a ratio (an area not finite); else 100 (1 - a/b)
+    from urvm.sim.metrics import improvement
+
+    assert improvement(float("nan"), 2.0) is None
+    assert improvement(1.0, float("inf")) is None
+    assert improvement(1.0, 4.0) == pytest.approx(75.0)
+
+
+def test_feedforward_gains_are_those_of_each_plus_ff_run_over_its_own_base():
+    # compare_runs' docstring: feedforward maps base -> improvement of base+ff over base, only for
+    # names ending in "+ff" whose base is a run. Scaling a curve scales its area (ramp_result), so
+    # each improvement is 100 (1 - ratio of the scales).
+    from urvm.sim.metrics import compare_runs
+    from tests.test_metrics import ramp_result
+
+    metrics = {"hinf": run_metrics(ramp_result(1.0)), "hinf+ff": run_metrics(ramp_result(0.9)),
+               "smc": run_metrics(ramp_result(1.0)), "smc+hinf": run_metrics(ramp_result(0.5)),
+               "smc+hinf+ff": run_metrics(ramp_result(0.4)), "smc_v2": run_metrics(ramp_result(2.0))}
+    c = compare_runs(metrics, "smc+hinf")
+    assert c["reference"] == "smc+hinf"
+    assert set(c["feedforward"]) == {"hinf", "smc+hinf"}  # smc_v2 is not smc's feedforward
+    assert c["feedforward"]["hinf"]["position_pct"] == pytest.approx(10.0, rel=1e-9)
+    assert c["feedforward"]["smc+hinf"]["position_pct"] == pytest.approx(20.0, rel=1e-9)  # 1 - 0.4 / 0.5
+    assert compare_runs(metrics, "pid")["reference"] is None
