@@ -159,3 +159,12 @@ def test_feedforward_gains_are_those_of_each_plus_ff_run_over_its_own_base():
     assert c["feedforward"]["hinf"]["position_pct"] == pytest.approx(10.0, rel=1e-9)
     assert c["feedforward"]["smc+hinf"]["position_pct"] == pytest.approx(20.0, rel=1e-9)  # 1 - 0.4 / 0.5
     assert compare_runs(metrics, "pid")["reference"] is None
+
+
+def test_a_roll_error_is_an_orientation_error_only():
+    # eta = (x, y, z, roll, pitch, yaw): a pure roll error of 0.3 rad is 0.3 rad of orientation
+    # error and no position error (the norms split eta 3 + 3)
+    t = np.array([0.0, 1.0])
+    m = run_metrics(synthetic_result(t, np.zeros((2, 3)), np.array([[0.3, 0.0, 0.0], [0.3, 0.0, 0.0]])))
+    assert m["position_error"]["peak_m"] == pytest.approx(0.0, abs=1e-12)
+    assert m["orientation_error"]["peak_rad"] == pytest.approx(0.3, abs=1e-12)
