@@ -28,3 +28,51 @@ def test_the_feedforward_mode_refuses_a_vehicle_body_without_inertia():
     assert np.all(np.isfinite(qdd))
     with pytest.raises(SimulationError, match="not positive definite"):
         predictor.predict_feedforward(q, v, np.zeros(6), np.zeros(system.nv - 6))
+
+
+def test_a_model_without_a_vehicle_joint_is_refused_by_name():
+    # no joint at all (only Pinocchio's universe): the predictor's contract is a ModelError naming
+    # the file and the field, not an IndexError from reading a joint that is not there
+    from types import SimpleNamespace
+
+    import pinocchio as pin
+
+    from urvm.errors import ModelError
+
+    with pytest.raises(ModelError, match="free-flyer root"):
+        articulated.CouplingPredictor(SimpleNamespace(model=pin.Model(), name="empty"))
+
+
+def test_a_vehicle_without_arms_is_predicted_like_the_plant():
+    # one joint (the free-flyer) is a valid tree: the predictor's accelerations equal the reference
+    # engine's (the independent CRBA + RNEA route of tests/test_articulated.py), 1e-9 relative
+    from conftest import DATA, random_state
+
+    system = urvm.load_system(vehicle=DATA / "box_vehicle.urdf")
+    predictor, reference = articulated.CouplingPredictor(system), system.with_engine("reference")
+    q, v = random_state(system, seed=3)
+    tau = np.array([30.0, -20.0, 10.0, 3.0, -2.0, 1.0])
+    qdd_ref = reference.forward_dynamics(q, v, tau)
+    qdd, _ = predictor.predict(q, v, tau)
+    assert np.abs(qdd - qdd_ref).max() < 1e-9 * max(np.abs(qdd_ref).max(), 1.0)
+
+
+def test_the_first_use_message_is_printed_only_without_a_cached_kernel(tmp_path, monkeypatch, capsys):
+    # _compile's docstring: numba compiles on first use and says so; with the kernel in its cache
+    # nothing is printed. _cached reads numba's index file, and an unknown numba layout counts as cached.
+    from types import SimpleNamespace
+
+    index = tmp_path / "forward_dynamics.nbi"
+    module = SimpleNamespace(forward_dynamics=SimpleNamespace(
+        _cache=SimpleNamespace(_cache_file=SimpleNamespace(_index_path=str(index)))))
+    assert articulated._cached(module) is False
+    index.write_text("")
+    assert articulated._cached(module) is True
+    assert articulated._cached(SimpleNamespace()) is True  # another numba: say nothing
+    for cached, expected in ((True, ""), (False, "compiling the dynamics kernels")):
+        monkeypatch.setattr(articulated, "_kernels", None)
+        monkeypatch.setattr(articulated, "_cached", lambda module, cached=cached: cached)
+        kernels = articulated._compile()
+        err = capsys.readouterr().err
+        assert (expected in err) if expected else err == ""
+        assert kernels is not None and hasattr(kernels, "predict")
