@@ -454,6 +454,7 @@ class _LineTrace:
         self.current = ""
         self.lines: dict[str, set[int]] = {}
         self.items: list[str] = []
+        self.seconds: dict[str, float] = {}
 
     def _global(self, frame, event, arg):
         if frame.f_code.co_filename not in self.targets:
@@ -481,8 +482,12 @@ class _LineTrace:
     def pytest_runtest_logfinish(self, nodeid, location):
         self.current = ""
 
+    def pytest_runtest_logreport(self, report):
+        self.seconds[report.nodeid] = self.seconds.get(report.nodeid, 0.0) + report.duration
+
     def dump(self, path: Path):
-        path.write_text(json.dumps(dict(items=self.items, lines={k: sorted(v) for k, v in self.lines.items()})))
+        path.write_text(json.dumps(dict(items=self.items, lines={k: sorted(v) for k, v in self.lines.items()},
+                                        seconds=self.seconds)))
 
 
 def _run_child(repo: Path, tests, log: Path, env: dict, timeout: float, trace: tuple[Path, Path] | None = None) -> tuple[str, float]:
@@ -549,8 +554,8 @@ def _split_args(tests) -> tuple[list[str], list[str]]:
 
 
 def _test_order(site_span, trace: dict) -> list[str] | None:
-    """The baseline's tests, those that execute the site's statement first (then the others, in
-    their order), or None when no test, and no import, executes it."""
+    """The baseline's tests, those that execute the site's statement first, quickest first (then
+    the others, in their order), or None when no test, and no import, executes it."""
     lo, hi = site_span
     reach = lambda lines: any(lo <= n <= hi for n in lines)  # noqa: E731
     if reach(trace["lines"].get("", ())):
@@ -558,6 +563,8 @@ def _test_order(site_span, trace: dict) -> list[str] | None:
     first = [t for t in trace["items"] if reach(trace["lines"].get(t, ()))]
     if not first:
         return None
+    seconds = trace.get("seconds", {})
+    first.sort(key=lambda t: seconds.get(t, 0.0))  # stable: equal times keep their order
     return first + [t for t in trace["items"] if t not in set(first)]
 
 
