@@ -105,10 +105,11 @@ class Equivalent:
     reason: str
     count: int = 1  # how many mutants it names (the same line in two methods)
     at: str = ""  # what the line reads from the mutated node on, when ``before`` is there twice
+    following: str = ""  # a piece of the next line, when the same line is there twice
 
     def matches(self, m: "Mutant") -> bool:
         return (m.path == self.path and m.op == self.op and m.before == self.before and self.line in m.source
-                and m.rest.startswith(self.at))
+                and m.rest.startswith(self.at) and self.following in m.following)
 
 
 EQUIVALENTS: tuple[Equivalent, ...] = (
@@ -128,6 +129,11 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
                "a wrench has six columns: slice(3, 7) and slice(3, 6) take the same three"),
     Equivalent("urvm/sim/metrics.py", "GtE->Gt", "t >= float(t_w) - 1e-12", "out[t >= float(t_w) - 1e-12]",
                ">= and > differ only for a sample exactly 1e-12 s before a waypoint, which no time axis holds"),
+    Equivalent("urvm/studies/validation/metrics.py", "Lt->LtE", "lo < t_pred[0] - 1e-06", "if lo < t_pred[0] - 1e-6",
+               "< and <= differ only for a window starting exactly 1e-6 s before the prediction, a float no window hits"),
+    Equivalent("urvm/dynamics/articulated.py", "const 1->0", "1", "for i in range(1, n + 1):",
+               "slot 0 (Pinocchio's universe, zero inertia) is never read: every loop of the kernels starts at joint 1",
+               at="1, n + 1", following="inertia[i] = model.inertias[i].matrix()"),
     Equivalent("urvm/control/combined.py", "Gt->GtE", "abs(ratio - k) > 1e-09 * ratio", "if k < 1 or abs(ratio - k)",
                "> and >= differ only when |ratio - k| equals 1e-9 ratio exactly, a float no pair of periods hits"),
     *(Equivalent("urvm/control/smc.py", "Add->Sub", f"ed[{i}] - {a} + math.pi", f"ed[{i}] - {a} + math.pi",
@@ -188,6 +194,7 @@ class Mutant:
     span: tuple[int, int] = (0, 0)  # first and last line of the innermost enclosing statement
     source: str = ""  # the (stripped) source line the mutated node starts on
     rest: str = ""  # that line from the node's column on
+    following: str = ""  # the next source line (stripped)
 
     @property
     def id(self) -> str:
@@ -289,7 +296,9 @@ class _Mutator(ast.NodeTransformer):
             line = getattr(node, "lineno", 0)
             raw = self.lines[line - 1] if 0 < line <= len(self.lines) else ""
             col = getattr(node, "col_offset", 0)
-            self.sites.append((line, col, op, before, after, self._stmt, raw.strip(), raw.encode()[col:].decode(errors="replace")))
+            following = self.lines[line].strip() if line < len(self.lines) else ""
+            self.sites.append((line, col, op, before, after, self._stmt, raw.strip(), raw.encode()[col:].decode(errors="replace"),
+                               following))
             return None
         if index == self.target:
             self.applied = True
