@@ -603,6 +603,53 @@ def _row(path: str, total: int, outcomes: dict) -> dict:
                 survivors=[f"#{m.index} {m.id}  {m.before!r} -> {m.after!r}" for m in survivors if equivalent_reason(m) is None])
 
 
+def _choose(total: int, path: str, sample: int, seed: int, only: list[int] | None) -> list[int]:
+    """The mutant indices to run: ``only``, a seeded sample of ``sample``, or all."""
+    if only is not None:
+        return list(only)
+    if sample and sample < total:
+        return sorted(random.Random(f"{seed}:{path}").sample(range(total), sample))
+    return list(range(total))
+
+
+def run_module_parallel(path: str, workers: int, *, sample: int, seed: int, workdir: Path,
+                        only: list[int] | None = None, **options) -> ModuleResult:
+    """:func:`run_module` with the chosen mutants dealt out to ``workers`` forked workers, each with
+    its own copy (``workdir/worker<k>``) and its own baseline; the outcomes merged."""
+    all_mutants = mutants_of(path)
+    chosen = _choose(len(all_mutants), path, sample, seed, only)
+    if workers <= 1 or len(chosen) < 2:
+        return run_module(path, sample=sample, seed=seed, workdir=workdir, only=only, **options)
+    pids = []
+    for k in range(workers):
+        out = workdir / f"worker{k}.json"
+        out.unlink(missing_ok=True)
+        pid = os.fork()
+        if pid == 0:
+            code = 1
+            try:
+                (workdir / f"worker{k}").mkdir(parents=True, exist_ok=True)
+                r = run_module(path, sample=0, seed=seed, workdir=workdir / f"worker{k}", only=chosen[k::workers], **options)
+                out.write_text(json.dumps(dict(outcomes=r.outcomes, baseline_s=r.baseline_s)))
+                code = 0
+            except BaseException:  # noqa: BLE001
+                import traceback
+                traceback.print_exc()
+            finally:
+                sys.stdout.flush()
+                os._exit(code)
+        pids.append(pid)
+    failed = [k for k, pid in enumerate(pids) if os.waitstatus_to_exitcode(os.waitpid(pid, 0)[1]) != 0]
+    if failed:
+        raise RuntimeError(f"{path}: worker(s) {failed} failed (see the log above)")
+    result = ModuleResult(path, len(all_mutants), chosen, mutants=all_mutants)
+    for k in range(workers):
+        data = json.loads((workdir / f"worker{k}.json").read_text())
+        result.outcomes.update({int(i): o for i, o in data["outcomes"].items()})
+        result.baseline_s = max(result.baseline_s, data["baseline_s"])
+    return result
+
+
 def run_module(path: str, *, sample: int, seed: int, workdir: Path, only: list[int] | None = None,
                tests=None, log=print, order: bool = True, run_unreached: bool = False) -> ModuleResult:
     """Run a module's mutants (a sample, ``only`` these indices, or all) against its tests.
@@ -616,12 +663,7 @@ def run_module(path: str, *, sample: int, seed: int, workdir: Path, only: list[i
     tests = [t for t in (MODULES.get(path, ()) if tests is None else tests)
              if not t.endswith(".py") or (ROOT / t).exists()]
     all_mutants = mutants_of(path)
-    if only is not None:
-        chosen = only
-    elif sample and sample < len(all_mutants):
-        chosen = sorted(random.Random(f"{seed}:{path}").sample(range(len(all_mutants)), sample))
-    else:
-        chosen = list(range(len(all_mutants)))
+    chosen = _choose(len(all_mutants), path, sample, seed, only)
     result = ModuleResult(path, len(all_mutants), chosen, mutants=all_mutants)
     repo = workdir / "repo"
     if not repo.exists():
@@ -732,6 +774,8 @@ def main(argv=None) -> int:
                         help="check that every EQUIVALENTS entry names its mutants in the modules as they are now")
     parser.add_argument("--no-order", action="store_true",
                         help="no traced baseline: every mutant runs the module's tests in their order")
+    parser.add_argument("--workers", type=int, default=1,
+                        help="forked workers per module, each with its own copy and baseline (default 1)")
     parser.add_argument("--run-unreached", action="store_true",
                         help="run the mutants that no test executes too (instead of counting them unreached)")
     args = parser.parse_args(argv)
@@ -758,9 +802,9 @@ def main(argv=None) -> int:
     workdir.mkdir(parents=True, exist_ok=True)
     rows, survivors = [], []
     for path in modules:
-        result = run_module(path, sample=args.sample, seed=args.seed, workdir=workdir, only=only,
-                            tests=args.tests, log=lambda s: print(s, flush=True), order=not args.no_order,
-                            run_unreached=args.run_unreached)
+        result = run_module_parallel(path, args.workers, sample=args.sample, seed=args.seed, workdir=workdir, only=only,
+                                     tests=args.tests, log=lambda s: print(s, flush=True), order=not args.no_order,
+                                     run_unreached=args.run_unreached)
         row = result.row()
         rows.append(dict(row, outcomes={result.mutants[i].id: o for i, o in result.outcomes.items()}))
         survivors += row["survivors"]
