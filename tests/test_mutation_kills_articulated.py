@@ -76,3 +76,48 @@ def test_the_first_use_message_is_printed_only_without_a_cached_kernel(tmp_path,
         err = capsys.readouterr().err
         assert (expected in err) if expected else err == ""
         assert kernels is not None and hasattr(kernels, "predict")
+
+
+_FORK_URDF = """<?xml version="1.0"?>
+<robot name="fork">
+  <link name="fork_base">
+    <inertial><mass value="2.0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+  </link>
+  <link name="tine_a">
+    <inertial><origin xyz="0.1 0 0"/><mass value="1.5"/><inertia ixx="0.004" ixy="0" ixz="0" iyy="0.006" iyz="0" izz="0.006"/></inertial>
+  </link>
+  <link name="tine_b">
+    <inertial><origin xyz="0 0.1 0"/><mass value="1.0"/><inertia ixx="0.005" ixy="0" ixz="0" iyy="0.003" iyz="0" izz="0.005"/></inertial>
+  </link>
+  <joint name="tine_a_joint" type="revolute">
+    <parent link="fork_base"/><child link="tine_a"/><origin xyz="0 0.05 -0.05"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="50" velocity="5"/>
+  </joint>
+  <joint name="tine_b_joint" type="revolute">
+    <parent link="fork_base"/><child link="tine_b"/><origin xyz="0 -0.05 -0.05"/>
+    <axis xyz="1 0 0"/><limit lower="-3" upper="3" effort="50" velocity="5"/>
+  </joint>
+</robot>
+"""
+
+
+def test_an_arm_with_two_root_joints_beside_one_with_one(tmp_path):
+    # arms with different numbers of joints on their mount (arm2: one; the fork: two, both on
+    # its base): the predictor's junction wrenches and accelerations equal the reference engine's
+    # (tests/test_articulated.py's independent CRBA + RNEA route), 1e-9 relative
+    from conftest import DATA, random_state
+
+    (tmp_path / "fork.urdf").write_text(_FORK_URDF)
+    system = urvm.load_system(vehicle=DATA / "box_vehicle.urdf",
+                              arms=[dict(urdf=DATA / "arm2.urdf", mount_frame="arm_mount"),
+                                    dict(urdf=tmp_path / "fork.urdf", name="fork", xyz=(0.3, 0.0, 0.2))])
+    assert sorted(len(arm.root_joints) for arm in system.arms) == [1, 2]
+    predictor, reference = articulated.CouplingPredictor(system), system.with_engine("reference")
+    for seed in (5, 6):
+        q, v = random_state(system, seed=seed)
+        tau = 20.0 * np.random.default_rng(seed).normal(size=system.nv)
+        qdd_ref = reference.forward_dynamics(q, v, tau)
+        W_ref = reference.junction_wrenches(q, v, qdd_ref)
+        qdd, W = predictor.predict(q, v, tau)
+        assert np.abs(qdd - qdd_ref).max() < 1e-9 * max(np.abs(qdd_ref).max(), 1.0)
+        assert np.abs(W - W_ref).max() < 1e-9 * max(np.abs(W_ref).max(), 1.0)
