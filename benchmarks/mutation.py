@@ -140,6 +140,9 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
                  "max(n_arms, 0) is n_arms, and with no arm the kernels never read the array (their loops run "
                  "over range(n_arms)): the 1 only keeps it non-empty", at=at)
       for line, at in (("arm_roots = np.full((max(n_arms, 1)", "1), max("), ("arm_mount = np.zeros((max(n_arms, 1), 3))", "1), 3)"))),
+    Equivalent("urvm/dynamics/articulated.py", "const 1->0", "1", "for a in system.arms], default=1)",
+               "the default is taken only with no arm, when the kernels never read arm_roots (range(n_arms))",
+               at="1)), -1"),
     Equivalent("urvm/dynamics/articulated.py", "const 1->0", "1", "for i in range(1, n + 1):",
                "slot 0 (Pinocchio's universe, zero inertia) is never read: every loop of the kernels starts at joint 1",
                at="1, n + 1", following="inertia[i] = model.inertias[i].matrix()"),
