@@ -466,6 +466,7 @@ def _make_copy(workdir: Path) -> Path:
 class _LineTrace:
     """A pytest plugin for the baseline run: which lines of one file each test executes.
 
+    coverage.py's C tracer with one dynamic context per test when coverage is installed; else
     ``sys.settrace`` with a global tracer that declines every frame of another file, so only the
     target's own frames are traced line by line. Lines executed outside a test (collection, the
     imports of the test modules) are kept under the test id ``""``."""
@@ -490,18 +491,45 @@ class _LineTrace:
         return local
 
     def start(self):
+        try:  # coverage.py's C tracer, when installed: the same lines, many times faster
+            import coverage
+        except ImportError:
+            coverage = None
+        if coverage is not None:
+            self._cov = coverage.Coverage(data_file=None, include=sorted(self.targets), branch=False, config_file=False)
+            self._cov.start()
+            self._cov.switch_context("")
+            return
+        self._cov = None
         import threading
         sys.settrace(self._global)
         threading.settrace(self._global)
+
+    def stop(self):
+        if self._cov is None:
+            sys.settrace(None)
+            return
+        self._cov.stop()
+        data = self._cov.get_data()
+        for name in data.measured_files():
+            if name in self.targets or os.path.realpath(name) in self.targets:
+                for line, contexts in (data.contexts_by_lineno(name) or {}).items():
+                    for context in contexts:
+                        self.lines.setdefault(context, set()).add(line)
+
+    def _switch(self, nodeid: str):
+        self.current = nodeid
+        if getattr(self, "_cov", None) is not None:
+            self._cov.switch_context(nodeid)
 
     def pytest_collection_finish(self, session):
         self.items = [item.nodeid for item in session.items]
 
     def pytest_runtest_logstart(self, nodeid, location):
-        self.current = nodeid  # setup, call and teardown of the item
+        self._switch(nodeid)  # setup, call and teardown of the item
 
     def pytest_runtest_logfinish(self, nodeid, location):
-        self.current = ""
+        self._switch("")
 
     def pytest_runtest_logreport(self, report):
         self.seconds[report.nodeid] = self.seconds.get(report.nodeid, 0.0) + report.duration
@@ -535,7 +563,7 @@ def _run_child(repo: Path, tests, log: Path, env: dict, timeout: float, trace: t
                 tracer.start()
             rc = pytest.main(["-x", "-q", "-p", "no:cacheprovider", "--no-header", *tests], plugins=plugins)
             if trace is not None:
-                sys.settrace(None)
+                tracer.stop()
                 tracer.dump(trace[1])
             sys.stdout.flush()
             sys.stderr.flush()
