@@ -79,7 +79,8 @@ MODULES: dict[str, tuple[str, ...]] = {
                                      "tests/test_mutation_kills_articulated.py"),
     # the rest of the H-infinity synthesis: the LMI and the Riccati routes on the test problems
     **{f"urvm/control/hinf/{name}.py": ("tests/test_hinf_lmi.py", "tests/test_hinf_fast.py",
-                                        "tests/test_mutation_kills_hinf_design.py")
+                                        "tests/test_mutation_kills_hinf_design.py",
+                                        "tests/test_mutation_kills_hinf_partition.py")
        for name in ("partition", "lmis", "reconstruction", "synthesis", "riccati", "norms")},
     # the kernels: held equal to their reference implementations
     "urvm/control/_smc_kernel.py": ("tests/test_smc.py::test_compiled_step_equals_the_reference_step",
@@ -143,6 +144,9 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
     Equivalent("urvm/dynamics/articulated.py", "const 1->0", "1", "for a in system.arms], default=1)",
                "the default is taken only with no arm, when the kernels never read arm_roots (range(n_arms))",
                at="1)), -1"),
+    Equivalent("urvm/dynamics/articulated.py", "const 6->7", "6", "qdd, W, np.empty(6)):", count=2,
+               reason="the scratch W_B of predict and predict_hybrid is thrown away: a seventh entry, never written "
+               "nor read by the kernel, changes no result"),
     Equivalent("urvm/dynamics/articulated.py", "const 1->0", "1", "for i in range(1, n + 1):",
                "slot 0 (Pinocchio's universe, zero inertia) is never read: every loop of the kernels starts at joint 1",
                at="1, n + 1", following="inertia[i] = model.inertias[i].matrix()"),
