@@ -99,3 +99,18 @@ def test_the_test_vehicles_inertia_is_the_published_one_turned_into_frd():
     # by hand: y and z reverse, so the surge-sway added mass changes sign, sway-heave's does not
     assert M[0, 1] - rigid[0, 1] == pytest.approx(-pub.SF30K_ADDED_MASS[0, 1], rel=1e-9)
     assert M[1, 2] - rigid[1, 2] == pytest.approx(pub.SF30K_ADDED_MASS[1, 2], rel=1e-9)
+
+
+def test_a_weight_left_out_is_the_papers():
+    """design_hinf's docstring: a weight not given is the paper's (paper_weights). Given one
+    weight only, the design is the one with that weight and the paper's other: the same LMI
+    problem, so the same gamma (to the solver's determinism: equal), on 1/(s(s+1))."""
+    from urvm.control.hinf.controller import design_hinf
+
+    G = control.ss([[0.0, 1.0], [0.0, -1.0]], [[0.0], [1.0]], [[1.0, 0.0]], [[0.0]])
+    w_p, w_r = paper_weights()
+    w_r_other = control.tf([0.2, 0.1], [0.01, 1.0])
+    full = design_hinf(G, w_p, w_r_other)
+    assert design_hinf(G, w_r=w_r_other).gamma == pytest.approx(full.gamma, rel=1e-9)
+    w_p_other = 0.5 * w_p
+    assert design_hinf(G, w_p=w_p_other).gamma == pytest.approx(design_hinf(G, w_p_other, w_r).gamma, rel=1e-9)
