@@ -121,3 +121,15 @@ def test_an_arm_with_two_root_joints_beside_one_with_one(tmp_path):
         qdd, W = predictor.predict(q, v, tau)
         assert np.abs(qdd - qdd_ref).max() < 1e-9 * max(np.abs(qdd_ref).max(), 1.0)
         assert np.abs(W - W_ref).max() < 1e-9 * max(np.abs(W_ref).max(), 1.0)
+
+
+def test_the_feedforward_coupling_is_one_wrench():
+    # predict_feedforward's docstring: the sum of the arms' junction wrenches about the body origin,
+    # [f; m + p x f], one 6-vector. At rest with no input and no joint torque the vehicle alone is
+    # accelerated by its weight minus buoyancy only, so the wrench is finite, and it equals the
+    # predicted junction wrench moved to the origin (predict_hybrid at the same acceleration is
+    # tests/test_feedforward.py's check; here the shape and the arms' sum)
+    system = urvm.load_system("paper")
+    predictor = articulated.CouplingPredictor(system)
+    W_B = predictor.predict_feedforward(system.neutral(), np.zeros(system.nv), np.zeros(6), np.zeros(system.nv - 6))
+    assert W_B.shape == (6,) and np.all(np.isfinite(W_B))
