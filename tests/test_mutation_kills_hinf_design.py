@@ -114,3 +114,19 @@ def test_a_weight_left_out_is_the_papers():
     assert design_hinf(G, w_r=w_r_other).gamma == pytest.approx(full.gamma, rel=1e-9)
     w_p_other = 0.5 * w_p
     assert design_hinf(G, w_p=w_p_other).gamma == pytest.approx(design_hinf(G, w_p_other, w_r).gamma, rel=1e-9)
+
+
+def test_the_default_thruster_lag_is_the_papers():
+    """The paper's section 4.1: thrusters of first order with a time constant of 0.07 (s). By
+    default from_statespace checks the control period against it: 0.1 s warns, 0.05 s does not."""
+    import warnings
+
+    from urvm.control.hinf.controller import PAPER_THRUSTER_LAG, ControllerRateWarning, HinfController
+
+    assert PAPER_THRUSTER_LAG == 0.07
+    K = control.ss(-np.eye(6), np.eye(6), np.eye(6), np.zeros((6, 6)))  # 1 rad/s modes: nothing to residualize
+    with pytest.warns(ControllerRateWarning, match="actuator_time_constant = 0.07"):
+        HinfController.from_statespace(K, 0.1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ControllerRateWarning)
+        HinfController.from_statespace(K, 0.05)
