@@ -154,6 +154,8 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
     Equivalent("urvm/dynamics/articulated.py", "const 1->0", "1", "for i in range(1, n + 1):",
                "slot 0 (Pinocchio's universe, zero inertia) is never read: every loop of the kernels starts at joint 1",
                at="1, n + 1", following="inertia[i] = model.inertias[i].matrix()"),
+    Equivalent("urvm/control/hinf/controller.py", "const True->False", "True", 'if not lmi_options.get("input_disturbance", True):',
+               "without the key the filter removes nothing: the options are the same either way"),
     Equivalent("urvm/control/combined.py", "Gt->GtE", "abs(ratio - k) > 1e-09 * ratio", "if k < 1 or abs(ratio - k)",
                "> and >= differ only when |ratio - k| equals 1e-9 ratio exactly, a float no pair of periods hits"),
     *(Equivalent("urvm/control/smc.py", "Add->Sub", f"ed[{i}] - {a} + math.pi", f"ed[{i}] - {a} + math.pi",

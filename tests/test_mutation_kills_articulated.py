@@ -133,3 +133,17 @@ def test_the_feedforward_coupling_is_one_wrench():
     predictor = articulated.CouplingPredictor(system)
     W_B = predictor.predict_feedforward(system.neutral(), np.zeros(system.nv), np.zeros(6), np.zeros(system.nv - 6))
     assert W_B.shape == (6,) and np.all(np.isfinite(W_B))
+
+
+def test_a_batch_names_its_first_row_that_is_not_physical():
+    # predict_batch's rows are states of one model: with the last link massless (as in
+    # tests/test_articulated.py's single-state case) row 0 already fails, and the error says so
+    system = urvm.load_system("paper")
+    predictor = articulated.CouplingPredictor(system)
+    n = system.model.njoints - 1
+    predictor._args[3][n] = 0.0
+    predictor._args[4][n] = 0.0
+    Q = np.tile(system.neutral(), (2, 1))
+    V = np.zeros((2, system.nv))
+    with pytest.raises(SimulationError, match="row 0: "):
+        predictor.predict_batch(Q, V, V)

@@ -130,3 +130,25 @@ def test_the_default_thruster_lag_is_the_papers():
     with warnings.catch_warnings():
         warnings.simplefilter("error", ControllerRateWarning)
         HinfController.from_statespace(K, 0.05)
+
+
+def test_the_cache_keys_designs_by_plant_and_options():
+    """design_hinf_cached's docstring: designs with the paper's weights and hashable options are
+    memoized on the plant's matrices; anything else is synthesized afresh. So a repeated call is
+    the very same design object; input_disturbance=False is the default (the same entry); w_d as a
+    number, a vector or a matrix is one scaling (the same level, 1e-9); an explicit weight is
+    designed with that weight (design_hinf's level, not the cached paper design's)."""
+    from urvm.control.hinf.controller import design_hinf, design_hinf_cached
+
+    G = control.ss([[0.0, 1.0], [0.0, -1.0]], [[0.0], [1.0]], [[1.0, 0.0]], [[0.0]])  # 1/(s(s+1))
+    paper = design_hinf_cached(G)
+    assert design_hinf_cached(G) is paper
+    assert design_hinf_cached(G, input_disturbance=False) is paper
+    levels = [design_hinf_cached(G, input_disturbance=True, w_d=w).gamma
+              for w in (2.0, np.array([2.0]), np.array([[2.0]]))]
+    assert levels == pytest.approx([levels[0]] * 3, rel=1e-9)
+    assert design_hinf_cached(G, input_disturbance=True, w_d=np.array([2.0])).gamma == levels[1]
+    w_p = 0.5 * paper_weights()[0]
+    own = design_hinf_cached(G, w_p=w_p)
+    assert own.gamma == pytest.approx(design_hinf(G, w_p=w_p).gamma, rel=1e-9)
+    assert own.gamma != pytest.approx(paper.gamma, rel=1e-3)
