@@ -151,6 +151,16 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
     Equivalent("urvm/dynamics/articulated.py", "const 6->7", "6", "W = np.empty((self.n_arms, 6))",
                "in predict_feedforward W is scratch (only W_B is returned) and the kernel writes its first six columns",
                following="W_B = np.empty(6)"),
+    *(Equivalent("urvm/dynamics/articulated.py", op, before, "tau[:6] = 0.0",
+                 "predict_hybrid's mode 1 never reads the vehicle's rows of tau (its acceleration is given), and "
+                 "tau[6:] is written after, so a seventh zero is overwritten")
+      for op, before in (("const 6->7", "6"), ("const 0.0->1.0", "0.0"))),
+    Equivalent("urvm/dynamics/articulated.py", "const 2->3", "2", "_NO_ROOT, 2, qdd, W, W_B",
+               "the kernel tests mode 0, then 1, else the feedforward mode: 3 takes the same branch as 2"),
+    Equivalent("urvm/dynamics/articulated.py", "const 0->1", "0", "F = np.empty((len(self._args[0]), 6))",
+               "_args[0] (topo) and _args[1] (axes) both have n + 1 rows: the same length"),
+    Equivalent("urvm/dynamics/articulated.py", "const 6->7", "6", "_NO_ROOT = np.zeros(6)",
+               "a_root is read only in the hybrid mode, which is passed the caller's nu_dot, never _NO_ROOT"),
     Equivalent("urvm/dynamics/articulated.py", "const 1->0", "1", "for i in range(1, n + 1):",
                "slot 0 (Pinocchio's universe, zero inertia) is never read: every loop of the kernels starts at joint 1",
                at="1, n + 1", following="inertia[i] = model.inertias[i].matrix()"),

@@ -121,6 +121,8 @@ def test_an_arm_with_two_root_joints_beside_one_with_one(tmp_path):
         qdd, W = predictor.predict(q, v, tau)
         assert np.abs(qdd - qdd_ref).max() < 1e-9 * max(np.abs(qdd_ref).max(), 1.0)
         assert np.abs(W - W_ref).max() < 1e-9 * max(np.abs(W_ref).max(), 1.0)
+        # forward_dynamics is the accelerations alone (as System.forward_dynamics)
+        assert np.abs(predictor.forward_dynamics(q, v, tau) - qdd_ref).max() < 1e-9 * max(np.abs(qdd_ref).max(), 1.0)
 
 
 def test_the_feedforward_coupling_is_one_wrench():
@@ -147,3 +149,18 @@ def test_a_batch_names_its_first_row_that_is_not_physical():
     V = np.zeros((2, system.nv))
     with pytest.raises(SimulationError, match="row 0: "):
         predictor.predict_batch(Q, V, V)
+
+
+def test_a_predictor_crosses_a_process_boundary():
+    # __getstate__'s docstring: everything but the kernels' module is pickled, and the kernels are
+    # loaded again on the other side: the copy predicts the very same numbers (the same kernels
+    # on the same arrays: equal to the last bit)
+    import pickle
+
+    system = urvm.load_system("paper")
+    predictor = articulated.CouplingPredictor(system)
+    copy = pickle.loads(pickle.dumps(predictor))
+    q, v = system.neutral(), 0.1 * np.ones(system.nv)
+    tau = np.linspace(-5.0, 5.0, system.nv)
+    for a, b in zip(copy.predict(q, v, tau), predictor.predict(q, v, tau)):
+        np.testing.assert_array_equal(a, b)
