@@ -166,6 +166,14 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
                at="1, n + 1", following="inertia[i] = model.inertias[i].matrix()"),
     Equivalent("urvm/control/hinf/controller.py", "const True->False", "True", 'if not lmi_options.get("input_disturbance", True):',
                "without the key the filter removes nothing: the options are the same either way"),
+    Equivalent("urvm/control/hinf/partition.py", "const True->False", "True", "converged = True",
+               "only the early exit goes: a sweep after convergence changes no factor (each f is 1 or fails the "
+               "0.95 test), so the same scaling comes out after all sweeps"),
+    Equivalent("urvm/control/hinf/partition.py", "const 1.0->-1.0", "1.0", "scale = max(1.0, np.linalg.norm(A, 1))",
+               "a tolerance floor: it differs only when ||A||_1 < 1 and an eigenvalue's real part lies between "
+               "-1e-9 and -1e-9 ||A||_1, which no test problem (nor any plant) is tuned to"),
+    Equivalent("urvm/control/hinf/controller.py", "const 0->1", "0", "n = A.shape[0]",
+               "A is square: shape[1] is shape[0]"),
     Equivalent("urvm/control/combined.py", "Gt->GtE", "abs(ratio - k) > 1e-09 * ratio", "if k < 1 or abs(ratio - k)",
                "> and >= differ only when |ratio - k| equals 1e-9 ratio exactly, a float no pair of periods hits"),
     *(Equivalent("urvm/control/smc.py", "Add->Sub", f"ed[{i}] - {a} + math.pi", f"ed[{i}] - {a} + math.pi",

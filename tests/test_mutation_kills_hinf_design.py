@@ -152,3 +152,17 @@ def test_the_cache_keys_designs_by_plant_and_options():
     own = design_hinf_cached(G, w_p=w_p)
     assert own.gamma == pytest.approx(design_hinf(G, w_p=w_p).gamma, rel=1e-9)
     assert own.gamma != pytest.approx(paper.gamma, rel=1e-3)
+
+
+def test_residualizing_a_one_state_controller_and_a_static_gain():
+    # K(s) = 1/(s + 1000), above omega_max = 100 rad/s: its one mode goes and the static gain left
+    # is its DC gain 1/1000 (singular perturbation keeps it exactly); a static gain has no mode to
+    # remove and comes back as it is, with a count of 0 (residualize_fast's contract)
+    from urvm.control.hinf.controller import residualize_fast
+
+    reduced, n_fast = residualize_fast(control.ss([[-1000.0]], [[1.0]], [[1.0]], [[0.0]]), 100.0)
+    assert n_fast == 1 and reduced.nstates == 0
+    assert float(np.squeeze(reduced.D)) == pytest.approx(1e-3, rel=1e-12)
+    static = control.ss([], [], [], [[2.0]])
+    same, n0 = residualize_fast(static, 100.0)
+    assert n0 == 0 and same is static
