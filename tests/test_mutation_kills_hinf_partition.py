@@ -148,3 +148,12 @@ def test_the_io_scaling_gives_unit_channels_and_leaves_empty_ones_alone():
     r, su3, sy3 = _scaled_design_plant(p, balance=False)
     np.testing.assert_array_equal(su3, 1.0)
     np.testing.assert_array_equal(r.B2, p.B2)
+
+
+def test_the_imaginary_axis_tolerance_is_relative_to_the_size_of_a():
+    # _unstable_eigs: "not in the open left half plane (with a tolerance)", the tolerance 1e-9 ||A||_1.
+    # Beside a mode at -1000 (||A||_1 = 1000), a mode at -1e-8 is within 1e-6 of the axis: an
+    # integrator as far as round-off can tell, and B does not reach it, so it is reported.
+    A = np.diag([-1e-8, -1000.0])
+    B = np.array([[0.0], [1.0]])
+    assert uncontrollable_unstable_modes(A, B) == [pytest.approx(-1e-8, abs=1e-12)]
