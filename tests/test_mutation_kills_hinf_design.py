@@ -166,3 +166,37 @@ def test_residualizing_a_one_state_controller_and_a_static_gain():
     static = control.ss([], [], [], [[2.0]])
     same, n0 = residualize_fast(static, 100.0)
     assert n0 == 0 and same is static
+
+
+def test_the_sampled_loop_radius_of_an_integrator_under_a_static_gain():
+    """G = 1/s held by ZOH at dt under u = -k y: x+ = (1 - k dt) x, radius |1 - k dt| (closed
+    form); an inner gain g adds: |1 - (k + g) dt|. The controller carries one decoupled state
+    (pole 0.2, no input, no output), so the loop's radius is the larger of the two. With a
+    first-order lag T the plant has two states; the expected radius is built independently with
+    scipy.signal.cont2discrete (ZOH) of the lagged plant [[0, 1], [0, -1/T]], [0; 1/T]. Round-off
+    only: 1e-12."""
+    import scipy.signal
+
+    from urvm.control.hinf.controller import sampled_loop_radius
+
+    G = control.ss([[0.0]], [[1.0]], [[1.0]], [[0.0]])
+    dt, k, g, T = 0.1, 5.0, 2.0, 0.07
+    K_d = control.ss([[0.2]], [[0.0]], [[0.0]], [[k]], dt)
+    assert sampled_loop_radius(G, K_d) == pytest.approx(abs(1 - k * dt), rel=1e-12)
+    assert sampled_loop_radius(G, K_d, inner_gain=np.array([[g]])) == pytest.approx(abs(1 - (k + g) * dt), rel=1e-12)
+    Ad, Bd, *_ = scipy.signal.cont2discrete((np.array([[0.0, 1.0], [0.0, -1 / T]]), np.array([[0.0], [1 / T]]),
+                                             np.array([[1.0, 0.0]]), np.zeros((1, 1))), dt, method="zoh")
+    expected = max(np.max(np.abs(np.linalg.eigvals(Ad - Bd @ np.array([[k, 0.0]])))), 0.2)
+    assert sampled_loop_radius(G, K_d, actuator_time_constant=T) == pytest.approx(expected, rel=1e-12)
+
+
+@pytest.mark.xfail(reason="sampled_loop_radius reshapes K_d.B to (0, -1) for a controller with no state, "
+                          "which NumPy refuses: a static discrete controller (every mode residualized) "
+                          "cannot be judged (found writing the mutation tests; urvm/control/hinf/controller.py)",
+                   raises=ValueError, strict=True)
+def test_the_sampled_loop_radius_of_a_static_controller():
+    # the same loop as above with a static gain: radius |1 - k dt| = 0.5 (closed form)
+    from urvm.control.hinf.controller import sampled_loop_radius
+
+    G = control.ss([[0.0]], [[1.0]], [[1.0]], [[0.0]])
+    assert sampled_loop_radius(G, control.ss([], [], [], [[5.0]], 0.1)) == pytest.approx(0.5, rel=1e-12)
