@@ -175,6 +175,8 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
     Equivalent("urvm/control/hinf/partition.py", "const 1.0->-1.0", "1.0", "scale = max(1.0, np.linalg.norm(np.hstack([A, B]), 2))",
                "a tolerance floor: it differs only when ||[A B]|| < 1 and the PBH singular value lies between "
                "1e-9 ||[A B]|| and 1e-9, which no test problem (nor any plant) is tuned to"),
+    Equivalent("urvm/control/hinf/controller.py", "Sub->Add", "n - n_s", "if n_s else np.zeros((0, n - n_s))",
+               "the else is taken only when n_s = 0, where n + n_s = n - n_s"),
     Equivalent("urvm/control/hinf/controller.py", "const 0->1", "0", "n = A.shape[0]",
                "A is square: shape[1] is shape[0]"),
     Equivalent("urvm/control/combined.py", "Gt->GtE", "abs(ratio - k) > 1e-09 * ratio", "if k < 1 or abs(ratio - k)",

@@ -166,6 +166,9 @@ def test_residualizing_a_one_state_controller_and_a_static_gain():
     static = control.ss([], [], [], [[2.0]])
     same, n0 = residualize_fast(static, 100.0)
     assert n0 == 0 and same is static
+    slow = control.ss([[-1.0]], [[1.0]], [[1.0]], [[0.0]])  # every mode below omega_max: nothing to do
+    kept, n1 = residualize_fast(slow, 100.0)
+    assert n1 == 0 and kept is slow
 
 
 def test_the_sampled_loop_radius_of_an_integrator_under_a_static_gain():
