@@ -136,11 +136,13 @@ def test_the_pbh_test_names_each_unstable_uncontrollable_mode_once():
 
 
 def test_the_io_scaling_gives_unit_channels_and_leaves_empty_ones_alone():
-    p = _Plant(A=-np.eye(2), B1=np.ones((2, 1)), B2=np.array([[3.0, 0.0], [4.0, 0.0]]), C1=np.ones((1, 2)),
-               C2=np.array([[0.0, 2.0]]), D11=np.zeros((1, 1)), D12=np.zeros((1, 2)), D21=np.zeros((1, 1)),
-               D22=np.ones((1, 2)))
+    p = _Plant(A=-np.eye(2), B1=np.ones((2, 1)), B2=np.array([[3.0, 0.0, 0.3], [4.0, 0.0, 0.4]]), C1=np.ones((1, 2)),
+               C2=np.array([[0.0, 2.0]]), D11=np.zeros((1, 1)), D12=np.zeros((1, 3)), D21=np.zeros((1, 1)),
+               D22=np.ones((1, 3)))
     su, sy = _io_scaling(p)
-    np.testing.assert_allclose(su, [1 / 5, 1.0])  # |(3, 4, 0)| = 5; an all-zero column keeps 1
+    # |(3, 4, 0)| = 5 and |(0.3, 0.4, 0)| = 0.5 are scaled to 1 (a small channel is enlarged);
+    # an all-zero column keeps 1
+    np.testing.assert_allclose(su, [1 / 5, 1.0, 2.0])
     np.testing.assert_allclose(sy, [1 / 2])
     q, su2, sy2 = _scaled_design_plant(p, balance=True)
     np.testing.assert_array_equal(q.D22, 0.0)  # D22 is put back on the controller at the end
