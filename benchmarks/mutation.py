@@ -179,6 +179,8 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
                "the else is taken only when n_s = 0, where n + n_s = n - n_s"),
     Equivalent("urvm/control/hinf/controller.py", "const 0->1", "0", "n = A.shape[0]",
                "A is square: shape[1] is shape[0]"),
+    Equivalent("urvm/control/combined.py", "MatMult-swap", "np.asarray(plant.D) @ M_delta", "np.asarray(plant.D) @ M_delta",
+               "the outer design's plant (the linearized vehicle, or its SMC loop) is strictly proper: D = 0, so D M = M D = 0"),
     Equivalent("urvm/control/combined.py", "Gt->GtE", "abs(ratio - k) > 1e-09 * ratio", "if k < 1 or abs(ratio - k)",
                "> and >= differ only when |ratio - k| equals 1e-9 ratio exactly, a float no pair of periods hits"),
     *(Equivalent("urvm/control/smc.py", "Add->Sub", f"ed[{i}] - {a} + math.pi", f"ed[{i}] - {a} + math.pi",

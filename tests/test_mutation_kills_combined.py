@@ -87,3 +87,34 @@ def test_the_default_combined_design_is_not_flagged_unstable():
         c = design_combined(urvm.load_system("paper").scaled(added_mass=1.2, damping=1.2), dt=0.02)
     assert 0.0 < c.loop_radius < 1.0
     assert not [w for w in record if "unstable" in str(w.message)]
+
+
+class _SetPointReader:
+    """An inner controller with a public set-point eta_d; its output is the set-point it reads."""
+
+    def __init__(self, dt):
+        self.dt, self.eta_d = dt, np.full(6, 0.5)
+
+    def reset(self):
+        pass
+
+    def step(self, m):
+        return self.eta_d.copy()
+
+    def design_report(self):
+        return {"kind": "reader"}
+
+
+def test_the_reference_form_moves_the_set_point_every_outer_period():
+    # SetPointCascade docstring: inner.eta_d = eta_d0 + u_outer before every inner step, the
+    # offset held between outer steps; the command is the inner controller's. With the outer
+    # output 100 (k + 1) sampled at steps 0, 3, 6 the set-points read are 0.5 + 100, 200, 300
+    from urvm.control.combined import SetPointCascade
+
+    inner, outer = _SetPointReader(0.02), _Counting(0.06, 100.0)
+    c = SetPointCascade(inner, outer)
+    out = [c.step(_m(0.02 * k))[0] for k in range(7)]
+    assert out == [100.5, 100.5, 100.5, 200.5, 200.5, 200.5, 300.5]
+    assert outer.calls == 3
+    c.reset()  # the set-point is put back
+    np.testing.assert_array_equal(inner.eta_d, np.full(6, 0.5))
