@@ -203,3 +203,25 @@ def test_the_sampled_loop_radius_of_a_static_controller():
 
     G = control.ss([[0.0]], [[1.0]], [[1.0]], [[0.0]])
     assert sampled_loop_radius(G, control.ss([], [], [], [[5.0]], 0.1)) == pytest.approx(0.5, rel=1e-12)
+
+
+@pytest.mark.parametrize("dt", [0.0, -0.1, float("inf"), float("nan")])
+def test_a_control_period_that_is_not_a_positive_number_is_refused(dt):
+    # from_statespace's contract: dt a positive number of seconds (ControllerError naming it)
+    from urvm.control.hinf.controller import HinfController
+    from urvm.errors import ControllerError
+
+    K = control.ss(-np.eye(6), np.eye(6), np.eye(6), np.zeros((6, 6)))
+    with pytest.raises(ControllerError, match="dt must be a positive number"):
+        HinfController.from_statespace(K, dt)
+
+
+def test_a_controller_needs_six_inputs_and_six_outputs():
+    # the pose error in, the wrench out: six and six (a 6-in, 1-out controller is refused too)
+    from urvm.control.hinf.controller import HinfController
+    from urvm.errors import ControllerError
+
+    with pytest.raises(ControllerError, match="6 inputs and 6 outputs"):
+        HinfController(control.ss([], [], [], np.ones((1, 6)), 0.1))
+    with pytest.raises(ControllerError, match="6 inputs and 6 outputs"):
+        HinfController(control.ss([], [], [], np.ones((6, 1)), 0.1))
