@@ -225,3 +225,15 @@ def test_a_controller_needs_six_inputs_and_six_outputs():
         HinfController(control.ss([], [], [], np.ones((1, 6)), 0.1))
     with pytest.raises(ControllerError, match="6 inputs and 6 outputs"):
         HinfController(control.ss([], [], [], np.ones((6, 1)), 0.1))
+
+
+def test_a_zero_lag_is_no_lag():
+    """check_rate and sampled_loop_radius read actuator_time_constant = 0 as no actuator lag
+    (their condition: a lag "> 0"): nothing to warn about, and the loop of the integrator under a
+    static gain has the no-lag radius |1 - k dt| (closed form)."""
+    from urvm.control.hinf.controller import check_rate, sampled_loop_radius
+
+    G = control.ss([[0.0]], [[1.0]], [[1.0]], [[0.0]])
+    assert check_rate(G, 0.1, 0.0) == []
+    K_d = control.ss([[0.2]], [[0.0]], [[0.0]], [[5.0]], 0.1)
+    assert sampled_loop_radius(G, K_d, actuator_time_constant=0.0) == pytest.approx(0.5, rel=1e-12)
