@@ -93,9 +93,9 @@ _FORK_URDF = """<?xml version="1.0"?>
     <parent link="fork_base"/><child link="tine_a"/><origin xyz="0 0.05 -0.05"/>
     <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="50" velocity="5"/>
   </joint>
-  <joint name="tine_b_joint" type="revolute">
+  <joint name="tine_b_joint" type="prismatic">
     <parent link="fork_base"/><child link="tine_b"/><origin xyz="0 -0.05 -0.05"/>
-    <axis xyz="1 0 0"/><limit lower="-3" upper="3" effort="50" velocity="5"/>
+    <axis xyz="0 0.6 0.8"/><limit lower="-0.2" upper="0.2" effort="50" velocity="1"/>
   </joint>
 </robot>
 """
@@ -103,7 +103,7 @@ _FORK_URDF = """<?xml version="1.0"?>
 
 def test_an_arm_with_two_root_joints_beside_one_with_one(tmp_path):
     # arms with different numbers of joints on their mount (arm2: one; the fork: two, both on
-    # its base): the predictor's junction wrenches and accelerations equal the reference engine's
+    # its base, one revolute, one prismatic along an axis with a z part): the predictor's junction wrenches and accelerations equal the reference engine's
     # (tests/test_articulated.py's independent CRBA + RNEA route), 1e-9 relative
     from conftest import DATA, random_state
 
