@@ -189,6 +189,8 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
                "an arm's root joint is never 0 (the universe) nor 1 (the vehicle): '< 0' and '<= 0' stop at the same padding"),
     Equivalent("urvm/dynamics/_aba_kernel.py", "const 1->0", "1", "m[r] = tau[topo[1, 3] + r] - m[r]",
                "topo's universe row is zero and the vehicle's velocity index is 0: topo[0, 3] = topo[1, 3] = 0"),
+    Equivalent("urvm/control/hinf/controller.py", "Add->Sub", "e[3:] + np.pi", "e[3:] + np.pi",
+               "(e - pi) mod 2 pi = (e + pi) mod 2 pi: the same wrapped angle"),
     Equivalent("urvm/control/combined.py", "Gt->GtE", "abs(ratio - k) > 1e-09 * ratio", "if k < 1 or abs(ratio - k)",
                "> and >= differ only when |ratio - k| equals 1e-9 ratio exactly, a float no pair of periods hits"),
     *(Equivalent("urvm/control/smc.py", "Add->Sub", f"ed[{i}] - {a} + math.pi", f"ed[{i}] - {a} + math.pi",
