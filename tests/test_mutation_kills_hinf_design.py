@@ -76,3 +76,164 @@ def test_a_slow_controller_is_left_alone_and_nothing_is_reported(caplog):
         ctrl = HinfController.from_statespace(control.append(*[K] * 6), 0.02)
     assert ctrl.residualized_modes == 0
     assert not [r for r in caplog.records if "residualized" in r.getMessage()]
+
+
+def test_the_test_vehicles_inertia_is_the_published_one_turned_into_frd():
+    """sf30k_linear_model's docstring: the published (ROS body axes) rigid inertia and added mass
+    turned into FRD, a rotation by pi about x. The expected inertia is built independently with
+    Pinocchio: the rigid body as ``pin.Inertia`` (centre of mass at the origin) moved by
+    ``SE3(Rx(pi), 0).act``, the symmetrized added mass by the same rotation's 6 x 6 motion
+    transform, ``X M_A X^T``. The model's inertia is read back from ``B = [M^-1; 0]``. Tolerance
+    1e-9 relative: one 6 x 6 inversion of a matrix of condition ~30 (round-off ~1e-14)."""
+    import pinocchio as pin
+
+    from urvm.control.hinf.mixed_sensitivity import sf30k_linear_model
+    from urvm.model import published as pub
+
+    to_frd = pin.SE3(pin.utils.rpyToMatrix(np.pi, 0.0, 0.0), np.zeros(3))
+    rigid = to_frd.act(pin.Inertia(pub.SF30K_MASS, np.zeros(3), pub.sf30k_inertia_matrix())).matrix()
+    X = to_frd.action
+    added = X @ (0.5 * (pub.SF30K_ADDED_MASS + pub.SF30K_ADDED_MASS.T)) @ X.T
+    M = np.linalg.inv(np.asarray(sf30k_linear_model().B)[:6, :6])
+    np.testing.assert_allclose(M, rigid + added, rtol=1e-9, atol=1e-9 * np.abs(rigid + added).max())
+    # by hand: y and z reverse, so the surge-sway added mass changes sign, sway-heave's does not
+    assert M[0, 1] - rigid[0, 1] == pytest.approx(-pub.SF30K_ADDED_MASS[0, 1], rel=1e-9)
+    assert M[1, 2] - rigid[1, 2] == pytest.approx(pub.SF30K_ADDED_MASS[1, 2], rel=1e-9)
+
+
+def test_a_weight_left_out_is_the_papers():
+    """design_hinf's docstring: a weight not given is the paper's (paper_weights). Given one
+    weight only, the design is the one with that weight and the paper's other: the same LMI
+    problem, so the same gamma (to the solver's determinism: equal), on 1/(s(s+1))."""
+    from urvm.control.hinf.controller import design_hinf
+
+    G = control.ss([[0.0, 1.0], [0.0, -1.0]], [[0.0], [1.0]], [[1.0, 0.0]], [[0.0]])
+    w_p, w_r = paper_weights()
+    w_r_other = control.tf([0.2, 0.1], [0.01, 1.0])
+    full = design_hinf(G, w_p, w_r_other)
+    assert design_hinf(G, w_r=w_r_other).gamma == pytest.approx(full.gamma, rel=1e-9)
+    w_p_other = 0.5 * w_p
+    assert design_hinf(G, w_p=w_p_other).gamma == pytest.approx(design_hinf(G, w_p_other, w_r).gamma, rel=1e-9)
+
+
+def test_the_default_thruster_lag_is_the_papers():
+    """The paper's section 4.1: thrusters of first order with a time constant of 0.07 (s). By
+    default from_statespace checks the control period against it: 0.1 s warns, 0.05 s does not."""
+    import warnings
+
+    from urvm.control.hinf.controller import PAPER_THRUSTER_LAG, ControllerRateWarning, HinfController
+
+    assert PAPER_THRUSTER_LAG == 0.07
+    K = control.ss(-np.eye(6), np.eye(6), np.eye(6), np.zeros((6, 6)))  # 1 rad/s modes: nothing to residualize
+    with pytest.warns(ControllerRateWarning, match="actuator_time_constant = 0.07"):
+        HinfController.from_statespace(K, 0.1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ControllerRateWarning)
+        HinfController.from_statespace(K, 0.05)
+
+
+def test_the_cache_keys_designs_by_plant_and_options():
+    """design_hinf_cached's docstring: designs with the paper's weights and hashable options are
+    memoized on the plant's matrices; anything else is synthesized afresh. So a repeated call is
+    the very same design object; input_disturbance=False is the default (the same entry); w_d as a
+    number, a vector or a matrix is one scaling (the same level, 1e-9); an explicit weight is
+    designed with that weight (design_hinf's level, not the cached paper design's)."""
+    from urvm.control.hinf.controller import design_hinf, design_hinf_cached
+
+    G = control.ss([[0.0, 1.0], [0.0, -1.0]], [[0.0], [1.0]], [[1.0, 0.0]], [[0.0]])  # 1/(s(s+1))
+    paper = design_hinf_cached(G)
+    assert design_hinf_cached(G) is paper
+    assert design_hinf_cached(G, input_disturbance=False) is paper
+    levels = [design_hinf_cached(G, input_disturbance=True, w_d=w).gamma
+              for w in (2.0, np.array([2.0]), np.array([[2.0]]))]
+    assert levels == pytest.approx([levels[0]] * 3, rel=1e-9)
+    assert design_hinf_cached(G, input_disturbance=True, w_d=np.array([2.0])).gamma == levels[1]
+    w_p = 0.5 * paper_weights()[0]
+    own = design_hinf_cached(G, w_p=w_p)
+    assert own.gamma == pytest.approx(design_hinf(G, w_p=w_p).gamma, rel=1e-9)
+    assert own.gamma != pytest.approx(paper.gamma, rel=1e-3)
+
+
+def test_residualizing_a_one_state_controller_and_a_static_gain():
+    # K(s) = 1/(s + 1000), above omega_max = 100 rad/s: its one mode goes and the static gain left
+    # is its DC gain 1/1000 (singular perturbation keeps it exactly); a static gain has no mode to
+    # remove and comes back as it is, with a count of 0 (residualize_fast's contract)
+    from urvm.control.hinf.controller import residualize_fast
+
+    reduced, n_fast = residualize_fast(control.ss([[-1000.0]], [[1.0]], [[1.0]], [[0.0]]), 100.0)
+    assert n_fast == 1 and reduced.nstates == 0
+    assert float(np.squeeze(reduced.D)) == pytest.approx(1e-3, rel=1e-12)
+    static = control.ss([], [], [], [[2.0]])
+    same, n0 = residualize_fast(static, 100.0)
+    assert n0 == 0 and same is static
+    slow = control.ss([[-1.0]], [[1.0]], [[1.0]], [[0.0]])  # every mode below omega_max: nothing to do
+    kept, n1 = residualize_fast(slow, 100.0)
+    assert n1 == 0 and kept is slow
+
+
+def test_the_sampled_loop_radius_of_an_integrator_under_a_static_gain():
+    """G = 1/s held by ZOH at dt under u = -k y: x+ = (1 - k dt) x, radius |1 - k dt| (closed
+    form); an inner gain g adds: |1 - (k + g) dt|. The controller carries one decoupled state
+    (pole 0.2, no input, no output), so the loop's radius is the larger of the two. With a
+    first-order lag T the plant has two states; the expected radius is built independently with
+    scipy.signal.cont2discrete (ZOH) of the lagged plant [[0, 1], [0, -1/T]], [0; 1/T]. Round-off
+    only: 1e-12."""
+    import scipy.signal
+
+    from urvm.control.hinf.controller import sampled_loop_radius
+
+    G = control.ss([[0.0]], [[1.0]], [[1.0]], [[0.0]])
+    dt, k, g, T = 0.1, 5.0, 2.0, 0.07
+    K_d = control.ss([[0.2]], [[0.0]], [[0.0]], [[k]], dt)
+    assert sampled_loop_radius(G, K_d) == pytest.approx(abs(1 - k * dt), rel=1e-12)
+    assert sampled_loop_radius(G, K_d, inner_gain=np.array([[g]])) == pytest.approx(abs(1 - (k + g) * dt), rel=1e-12)
+    Ad, Bd, *_ = scipy.signal.cont2discrete((np.array([[0.0, 1.0], [0.0, -1 / T]]), np.array([[0.0], [1 / T]]),
+                                             np.array([[1.0, 0.0]]), np.zeros((1, 1))), dt, method="zoh")
+    expected = max(np.max(np.abs(np.linalg.eigvals(Ad - Bd @ np.array([[k, 0.0]])))), 0.2)
+    assert sampled_loop_radius(G, K_d, actuator_time_constant=T) == pytest.approx(expected, rel=1e-12)
+
+
+@pytest.mark.xfail(reason="sampled_loop_radius reshapes K_d.B to (0, -1) for a controller with no state, "
+                          "which NumPy refuses: a static discrete controller (every mode residualized) "
+                          "cannot be judged (found writing the mutation tests; urvm/control/hinf/controller.py)",
+                   raises=ValueError, strict=True)
+def test_the_sampled_loop_radius_of_a_static_controller():
+    # the same loop as above with a static gain: radius |1 - k dt| = 0.5 (closed form)
+    from urvm.control.hinf.controller import sampled_loop_radius
+
+    G = control.ss([[0.0]], [[1.0]], [[1.0]], [[0.0]])
+    assert sampled_loop_radius(G, control.ss([], [], [], [[5.0]], 0.1)) == pytest.approx(0.5, rel=1e-12)
+
+
+@pytest.mark.parametrize("dt", [0.0, -0.1, float("inf"), float("nan")])
+def test_a_control_period_that_is_not_a_positive_number_is_refused(dt):
+    # from_statespace's contract: dt a positive number of seconds (ControllerError naming it)
+    from urvm.control.hinf.controller import HinfController
+    from urvm.errors import ControllerError
+
+    K = control.ss(-np.eye(6), np.eye(6), np.eye(6), np.zeros((6, 6)))
+    with pytest.raises(ControllerError, match="dt must be a positive number"):
+        HinfController.from_statespace(K, dt)
+
+
+def test_a_controller_needs_six_inputs_and_six_outputs():
+    # the pose error in, the wrench out: six and six (a 6-in, 1-out controller is refused too)
+    from urvm.control.hinf.controller import HinfController
+    from urvm.errors import ControllerError
+
+    with pytest.raises(ControllerError, match="6 inputs and 6 outputs"):
+        HinfController(control.ss([], [], [], np.ones((1, 6)), 0.1))
+    with pytest.raises(ControllerError, match="6 inputs and 6 outputs"):
+        HinfController(control.ss([], [], [], np.ones((6, 1)), 0.1))
+
+
+def test_a_zero_lag_is_no_lag():
+    """check_rate and sampled_loop_radius read actuator_time_constant = 0 as no actuator lag
+    (their condition: a lag "> 0"): nothing to warn about, and the loop of the integrator under a
+    static gain has the no-lag radius |1 - k dt| (closed form)."""
+    from urvm.control.hinf.controller import check_rate, sampled_loop_radius
+
+    G = control.ss([[0.0]], [[1.0]], [[1.0]], [[0.0]])
+    assert check_rate(G, 0.1, 0.0) == []
+    K_d = control.ss([[0.2]], [[0.0]], [[0.0]], [[5.0]], 0.1)
+    assert sampled_loop_radius(G, K_d, actuator_time_constant=0.0) == pytest.approx(0.5, rel=1e-12)
