@@ -193,10 +193,6 @@ def test_the_sampled_loop_radius_of_an_integrator_under_a_static_gain():
     assert sampled_loop_radius(G, K_d, actuator_time_constant=T) == pytest.approx(expected, rel=1e-12)
 
 
-@pytest.mark.xfail(reason="sampled_loop_radius reshapes K_d.B to (0, -1) for a controller with no state, "
-                          "which NumPy refuses: a static discrete controller (every mode residualized) "
-                          "cannot be judged (found writing the mutation tests; urvm/control/hinf/controller.py)",
-                   raises=ValueError, strict=True)
 def test_the_sampled_loop_radius_of_a_static_controller():
     # the same loop as above with a static gain: radius |1 - k dt| = 0.5 (closed form)
     from urvm.control.hinf.controller import sampled_loop_radius

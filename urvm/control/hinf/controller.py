@@ -235,7 +235,8 @@ def sampled_loop_radius(G: control.StateSpace, K_d: control.StateSpace, *, actua
     Ku = -Dk @ Ca
     if inner_gain is not None:
         Ku = Ku - inner_gain @ Fx
-    Acl = np.block([[Ad + Bd @ Ku, Bd @ Ck.reshape(m, nk)], [-Bk.reshape(nk, -1) @ Ca, Ak.reshape(nk, nk)]])
+    p = Ca.shape[0]  # explicit shapes: a static controller (nk = 0) has empty Ak, Bk, Ck
+    Acl = np.block([[Ad + Bd @ Ku, Bd @ Ck.reshape(m, nk)], [-Bk.reshape(nk, p) @ Ca, Ak.reshape(nk, nk)]])
     return float(np.max(np.abs(np.linalg.eigvals(Acl))))
 
 
