@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -14,6 +15,10 @@ DATA = Path(__file__).parent / "data"
 ROOT = Path(__file__).resolve().parents[1]
 
 os.environ.setdefault("MPLBACKEND", "Agg")
+# urvm's on-disk stores (the H-infinity designs of urvm.control.hinf.design_store) in a folder of
+# this test session, not the user's cache: each session starts empty, and the tests that run a
+# study twice see the store work.
+os.environ.setdefault("URVM_CACHE_DIR", tempfile.mkdtemp(prefix="urvm-test-cache-"))
 
 
 # The test vehicle's figures (tests/data/box_vehicle.urdf and vehicle_urdf() defaults): the

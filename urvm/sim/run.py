@@ -280,7 +280,8 @@ def build_controller(scenario: Scenario, name: str, plant, *, make_controller=No
 
 
 #: What a result's ``meta["hinf"]`` keeps of a controller's ``design_report()``, in this order.
-HINF_KEYS = ("gamma", "order", "gamma_opt", "max_pole_real", "solver", "total_time", "running_order", "residualized_modes")
+HINF_KEYS = ("gamma", "order", "gamma_opt", "max_pole_real", "solver", "total_time", "running_order", "residualized_modes",
+             "design_store")
 
 
 def hinf_info(controller) -> dict:

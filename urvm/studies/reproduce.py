@@ -17,7 +17,10 @@ With ``readings=`` several readings run in one study: every run of every reading
 one executor, a run whose inputs are those of a run of another reading (the same system, model
 error, pilot, controller and gains) is computed once, and the runs that share an H-infinity
 design (the same linear plant and options) go to the same worker, where the design is cached
-(:func:`urvm.control.hinf.controller.design_hinf_cached`).
+(:func:`urvm.control.hinf.controller.design_hinf_cached`). The finished designs are also kept
+on disk for the next reproduction (:mod:`urvm.control.hinf.design_store`, under a key of
+everything they depend on; ``URVM_CACHE_DIR=off`` turns that off): a second ``urvm
+reproduce`` loads them instead of synthesizing, and its report says so.
 
 Every number in ``summary.json`` and ``report.md`` is computed from the runs; the paper's
 values are quoted beside them and never used in a computation. Runs go to two worker
@@ -59,7 +62,9 @@ def _run_one(scenario: Scenario, name: str, out_dir: str, make_controller, relay
              engine: str = "python"):
     """One run (in a worker or in this process): writes runs/<name>.npz under ``out_dir``,
     returns ``(name, metrics, meta)`` with the parts of the result's meta the summary needs."""
-    with warnings.catch_warnings():
+    from urvm.control.hinf import design_store
+
+    with warnings.catch_warnings(), design_store.enabled():
         warnings.simplefilter("ignore")  # kept in the result's meta and listed in report.md
         try:
             result, metrics = run_scenario(scenario, name, out_dir=out_dir,
@@ -73,7 +78,8 @@ def _run_one(scenario: Scenario, name: str, out_dir: str, make_controller, relay
     meta = {k: result.meta.get(k) for k in ("controller_name", "feedforward", "wall_time_s", "controller_build_time_s",
                                             "controller_warnings", "real_time_factor", "hinf", "engine")}
     if name == "hinf" and make_controller is None and meta["hinf"]:
-        meta["hinf"] = {**meta["hinf"], **_loop_poles(scenario)}
+        with design_store.enabled():
+            meta["hinf"] = {**meta["hinf"], **_loop_poles(scenario)}
     return name, metrics, meta
 
 
@@ -340,8 +346,8 @@ def _prewarm(scenarios, names, make_controller, say=None, parallel: bool = False
             ticker.note = "loading the controllers' libraries"
             import urvm.control.registry  # noqa: F401
             if any("hinf" in n for n in names):
-                import cvxpy  # noqa: F401  (imported lazily by the synthesis otherwise, once per worker)
-
+                # cvxpy is not imported here: the synthesis imports it in the worker that designs,
+                # and a design found in the store (urvm.control.hinf.design_store) needs none
                 import urvm.control.combined  # noqa: F401
                 import urvm.control.hinf.controller  # noqa: F401
 

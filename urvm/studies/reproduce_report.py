@@ -242,7 +242,10 @@ def render_report(summary: dict) -> str:
         lines += ["## H∞ alone" + (" with the d channel" if d_on else ""), "",
                   f"γ {fmt(hinf.get('gamma'), '.4g')}, order {fmt(hinf.get('order'), 'd')} synthesized, "
                   f"{fmt(hinf.get('running_order'), 'd')} running, slowest closed-loop pole "
-                  f"{fmt(hinf.get('max_pole_real'), '.3g')} 1/s (run `{hinf.get('from_run')}`).", ""]
+                  f"{fmt(hinf.get('max_pole_real'), '.3g')} 1/s (run `{hinf.get('from_run')}`)"
+                  + (": the design an earlier reproduction synthesized from the same inputs, loaded from the "
+                     "design store (`URVM_CACHE_DIR=off` synthesizes it again)." if hinf.get("design_store") else ".")
+                  , ""]
         lines += integrator_text(summary.get("hinf_integrator")) + [""]
     if summary.get("readings"):
         lines += ["## Readings", "",

@@ -74,6 +74,9 @@ class HinfDesign:
         Closed-loop H-infinity norm ``||[w_p S; w_r T]||_inf`` of the design.
     report : SynthesisReport
         Solver report of :func:`~urvm.control.hinf.hinfsyn_lmi`.
+    stored : str or None
+        The design store's file it was loaded from (:mod:`urvm.control.hinf.design_store`),
+        None when synthesized in this process.
     """
 
     K: control.StateSpace
@@ -81,6 +84,7 @@ class HinfDesign:
     P: control.StateSpace
     gamma: float
     report: object
+    stored: str | None = None  # the store's file when loaded from it (urvm.control.hinf.design_store)
 
     @property
     def order(self) -> int:
@@ -127,15 +131,27 @@ def design_hinf(G: control.StateSpace, w_p=None, w_r=None, *, input_disturbance:
 
 @functools.lru_cache(maxsize=16)
 def _cached_design(G_arrays, lmi_items):
+    from urvm.control.hinf import design_store
+
+    k = design_store.key(G_arrays, lmi_items) if design_store.is_enabled() else None
+    if k is not None:
+        found = design_store.load(k)
+        if found is not None:
+            return found
     G = control.StateSpace(*(np.array(m) for m in G_arrays))
-    return design_hinf(G, **dict(lmi_items))
+    design = design_hinf(G, **dict(lmi_items))
+    if k is not None:
+        design_store.save(k, design)
+    return design
 
 
 def design_hinf_cached(G, w_p=None, w_r=None, **lmi_options) -> HinfDesign:
     """:func:`design_hinf` memoized on the plant's matrices (a synthesis takes seconds).
 
     Only designs with the paper's weights (``w_p = w_r = None``) and hashable LMI options
-    are cached; anything else is synthesized afresh.
+    are cached; anything else is synthesized afresh. Within
+    :func:`urvm.control.hinf.design_store.enabled` (``urvm reproduce``) the finished design is
+    also kept on disk, under a key of everything it depends on, for the next process.
     """
     if lmi_options.get("w_d") is not None:
         w_d = np.asarray(lmi_options["w_d"], dtype=float)
@@ -432,6 +448,8 @@ class HinfController:
         info = self.design_info
         if info is not None:
             out["gamma"], out["order"] = _finite(info.gamma), int(info.order)
+            if getattr(info, "stored", None):
+                out["design_store"] = "loaded"  # the same synthesis, done by an earlier process
             for key in ("gamma_opt", "max_pole_real", "solver", "total_time"):
                 val = getattr(info.report, key, None)
                 if val is not None:
