@@ -37,7 +37,8 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-__all__ = ["COLORS", "ROOT", "R_DN", "Scales", "X_DN", "auto_scales", "nice_ceil", "quaternion_from_y_to"]
+__all__ = ["COLORS", "ROOT", "R_DN", "Scales", "X_DN", "auto_scales", "nice_ceil", "quaternion_from_y_to",
+           "quaternions_from_rotations", "quaternions_from_y_to"]
 
 #: Root node of everything urvm draws. Its transform is X_DN (see the module docstring).
 ROOT = "/meshcat/urvm"
@@ -130,6 +131,67 @@ def quaternion_from_y_to(d) -> np.ndarray:
     w = 1.0 + c
     q = np.array([axis[0], axis[1], axis[2], w])
     return q / np.linalg.norm(q)
+
+
+def quaternions_from_y_to(D) -> np.ndarray:
+    """:func:`quaternion_from_y_to` of each row of ``D`` (K, 3), in one NumPy pass: (K, 4) ``[x, y, z, w]``.
+
+    The same operations in the same order as the one-vector function, so the results agree
+    with it to round-off (the replay relies on that: ``tests/test_replay.py``).
+    """
+    D = np.asarray(D, dtype=float).reshape(-1, 3)
+    D = D / _norms(D)[:, None]
+    c = D[:, 1]
+    anti = c < -1.0 + 1e-12  # antiparallel: half turn about x
+    Q = np.stack([D[:, 2], np.zeros_like(c), -D[:, 0], 1.0 + c], axis=1)
+    Q[anti] = (1.0, 0.0, 0.0, 0.0)
+    return Q / _norms(Q)[:, None]
+
+
+def quaternions_from_rotations(R) -> np.ndarray:
+    """Unit quaternions ``[x, y, z, w]`` (K, 4) of rotation matrices ``R`` (K, 3, 3).
+
+    Eigen's ``Quaternion(Matrix3)`` algorithm (Shoemake's, as Pinocchio's ``pin.Quaternion(R)``
+    and :func:`urvm.spatial.quat_from_rotation` use it), vectorised: from the trace when it is
+    positive, else from the largest diagonal entry.
+    """
+    R = np.asarray(R, dtype=float).reshape(-1, 3, 3)
+    Q = np.empty((R.shape[0], 4))
+    tr = (R[:, 1, 1] + R[:, 2, 2]) + R[:, 0, 0]  # Eigen's order of summation: bit-equal results
+    pos = tr > 0.0
+    if pos.any():
+        Rp = R[pos]
+        t = np.sqrt(tr[pos] + 1.0)
+        w = 0.5 * t
+        t = 0.5 / t
+        Q[pos] = np.stack([(Rp[:, 2, 1] - Rp[:, 1, 2]) * t, (Rp[:, 0, 2] - Rp[:, 2, 0]) * t,
+                           (Rp[:, 1, 0] - Rp[:, 0, 1]) * t, w], axis=1)
+    rest = np.flatnonzero(~pos)
+    if rest.size:
+        Rr = R[rest]
+        i = np.where(Rr[:, 1, 1] > Rr[:, 0, 0], 1, 0)
+        i = np.where(Rr[:, 2, 2] > Rr[np.arange(rest.size), i, i], 2, i)
+        for ii in range(3):  # each largest-diagonal case in one pass
+            m = i == ii
+            if not m.any():
+                continue
+            Rm, jj, kk = Rr[m], (ii + 1) % 3, (ii + 2) % 3
+            t = np.sqrt(Rm[:, ii, ii] - Rm[:, jj, jj] - Rm[:, kk, kk] + 1.0)
+            qi = 0.5 * t
+            t = 0.5 / t
+            q = np.empty((Rm.shape[0], 4))
+            q[:, ii] = qi
+            q[:, 3] = (Rm[:, kk, jj] - Rm[:, jj, kk]) * t
+            q[:, jj] = (Rm[:, jj, ii] + Rm[:, ii, jj]) * t
+            q[:, kk] = (Rm[:, kk, ii] + Rm[:, ii, kk]) * t
+            Q[rest[m]] = q
+    return Q
+
+
+def _norms(A) -> np.ndarray:
+    """Euclidean norm of each row of ``A`` (K, n), bit-equal to ``np.linalg.norm`` of each row (a
+    stacked matmul calls the same BLAS dot product that ``np.linalg.norm`` of one vector does)."""
+    return np.sqrt((A[:, None, :] @ A[:, :, None])[:, 0, 0])
 
 
 def _compose(position=None, quaternion=None, scale=None) -> np.ndarray:

@@ -37,8 +37,11 @@ from urvm.viz.drawing import (
     _css,
     _rgb_int,
     _safe,
+    _norms,
     nice_ceil,
     quaternion_from_y_to,
+    quaternions_from_rotations,
+    quaternions_from_y_to,
 )
 
 __all__ = ["CloneObject", "SceneOptions", "UvmsScene", "trail_command"]
@@ -590,6 +593,137 @@ class UvmsScene:
             a.path + "/head": {"position": np.array([0.0, ls, 0.0]),
                                "scale": np.array([max(s, 1e-6)] * 3)},
         }
+
+    def node_props_series(self, Q, *, wrench_B=None, thrust=None, junction_wrenches_B=None,
+                          scales: Scales | None = None) -> dict:
+        """:meth:`node_props` of every state of a series at once (the replay's key frames).
+
+        The same values as calling :meth:`node_props` frame by frame (bit for bit: the same
+        operations, vectorised over the frames), including the rule that an arrow of zero
+        length keeps the last direction it had (it continues from, and updates, the
+        directions remembered by earlier calls).
+
+        Parameters
+        ----------
+        Q : array_like, shape (K, nq)
+            Pinocchio configurations.
+        wrench_B : array_like, shape (K, 6), optional
+            Commanded wrenches, body frame, about the body origin (N, N·m).
+        thrust : array_like, shape (K, n_thrusters), optional
+            Thruster forces (N).
+        junction_wrenches_B : array_like, shape (K, n_arms, 6), optional
+            Junction wrenches, body frame, about each mount (N, N·m).
+        scales : Scales, optional
+            Arrow scales (default: all 1).
+
+        Returns
+        -------
+        dict
+            ``{node path: {property: (K, 3) or (K, 4) array}}``, the nodes and properties of
+            :meth:`node_props` in the same order; row ``k`` is frame ``k``.
+        """
+        scales = scales or Scales()
+        Q = np.asarray(Q, dtype=float).reshape(-1, self.model.nq)
+        K = Q.shape[0]
+        model, data = self.model, self.data
+        gids = [b.index for b in self.bodies] if self.vdata is not None else []
+        fids = [self.thruster_frame_ids[a.index] for a in self.arrows if a.family == "thrust"]
+        fids += [self.arms[a.index].mount_frame_id for a in self.arrows
+                 if a.family in ("junction_force", "junction_moment")]
+        fids = list(dict.fromkeys(fids))
+        H_g = np.empty((K, len(gids), 4, 4))  # oMg of each body
+        H_b = np.empty((K, 4, 4))  # oMi of the vehicle
+        H_f = np.empty((K, len(fids), 4, 4))  # oMf of the thruster and mount frames
+        for k in range(K):
+            pin.forwardKinematics(model, data, Q[k])
+            pin.updateFramePlacements(model, data)
+            H_b[k] = data.oMi[1].homogeneous
+            for j, f in enumerate(fids):
+                H_f[k, j] = data.oMf[f].homogeneous
+            if gids:
+                pin.updateGeometryPlacements(model, data, self.visual_model, self.vdata)
+                oMg = self.vdata.oMg
+                for j, g in enumerate(gids):
+                    H_g[k, j] = oMg[g].homogeneous
+        props: dict[str, dict] = {}
+        if gids:
+            quats = quaternions_from_rotations(H_g[:, :, :3, :3]).reshape(K, len(gids), 4)
+            for j, b in enumerate(self.bodies):
+                props[b.path] = {"position": H_g[:, j, :3, 3], "quaternion": quats[:, j]}
+        R_NB, p_NB = H_b[:, :3, :3], H_b[:, :3, 3]
+        if self.options.body_axes:
+            props[f"{ROOT}/body_axes"] = {"position": p_NB,
+                                          "quaternion": quaternions_from_rotations(R_NB)}
+        w = np.zeros((K, 6)) if wrench_B is None else np.asarray(wrench_B, dtype=float).reshape(K, 6)
+        for a in self.arrows:
+            if a.family == "force":
+                origin, vec = p_NB, (R_NB @ w[:, :3, None])[:, :, 0]
+            elif a.family == "moment":
+                origin, vec = p_NB, (R_NB @ w[:, 3:6, None])[:, :, 0]
+            elif a.family == "thrust":
+                M = H_f[:, fids.index(self.thruster_frame_ids[a.index])]
+                f = np.zeros(K) if thrust is None else np.asarray(thrust, dtype=float).reshape(K, -1)[:, a.index]
+                origin, vec = M[:, :3, 3], f[:, None] * M[:, :3, 0]
+            else:
+                M = H_f[:, fids.index(self.arms[a.index].mount_frame_id)]
+                jw = (np.zeros((K, 6)) if junction_wrenches_B is None
+                      else np.asarray(junction_wrenches_B, dtype=float).reshape(K, -1, 6)[:, a.index])
+                sl = slice(0, 3) if a.family == "junction_force" else slice(3, 6)
+                origin, vec = M[:, :3, 3], (R_NB @ jw[:, sl, None])[:, :, 0]
+            props.update(self._arrow_props_series(a, origin, vec, getattr(scales, a.family)))
+        return props
+
+    def _arrow_props_series(self, a: _Arrow, origin, vec, scale) -> dict:
+        """:meth:`_arrow_props` of every frame: ``origin`` and ``vec`` are (K, 3)."""
+        K = vec.shape[0]
+        n = _norms(vec)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            L = np.where(n > 0, n / scale, 0.0)
+        drawn = L > 1e-9
+        L = np.where(drawn, L, 0.0)
+        # Direction: the frame's own where drawn, else that of the last drawn frame before it
+        # (or the remembered one, or -z, before the first).
+        last = np.maximum.accumulate(np.where(drawn, np.arange(K), -1))
+        quat = np.empty((K, 4))
+        if drawn.any():
+            d = vec[drawn] / n[drawn][:, None]
+            quat[drawn] = quaternions_from_y_to(d)
+            quat[~drawn & (last >= 0)] = quat[last[~drawn & (last >= 0)]]
+        before = last < 0
+        if before.any():
+            quat[before] = quaternion_from_y_to(self._last_dir.get(a.path, np.array([0.0, 0.0, -1.0])))
+        if drawn.any():
+            self._last_dir[a.path] = vec[last[-1]] / n[last[-1]]
+        h = a.head_length
+        s = np.minimum(1.0, L / h)
+        ls = np.maximum(L - s * h, 1e-6)
+        one = np.ones(K)
+        return {
+            a.path: {"position": np.asarray(origin, dtype=float), "quaternion": quat},
+            a.path + "/shaft": {"scale": np.stack([one, ls, one], axis=1)},
+            a.path + "/head": {"position": np.stack([np.zeros(K), ls, np.zeros(K)], axis=1),
+                               "scale": np.repeat(np.maximum(s, 1e-6)[:, None], 3, axis=1)},
+        }
+
+    def ghost_props_series(self, Q) -> dict:
+        """:meth:`ghost_props` of every configuration of ``Q`` (K, nq): ``{node: {property: (K, d)}}``."""
+        props: dict[str, dict] = {}
+        if self.vdata is None:
+            return props
+        Q = np.asarray(Q, dtype=float).reshape(-1, self.model.nq)
+        K, nb = Q.shape[0], len(self.bodies)
+        H = np.empty((K, nb, 4, 4))
+        for k in range(K):
+            pin.forwardKinematics(self.model, self.data, Q[k])
+            pin.updateGeometryPlacements(self.model, self.data, self.visual_model, self.vdata)
+            oMg = self.vdata.oMg
+            for j, b in enumerate(self.bodies):
+                H[k, j] = oMg[b.index].homogeneous
+        quats = quaternions_from_rotations(H[:, :, :3, :3]).reshape(K, nb, 4)
+        for j, b in enumerate(self.bodies):
+            props[b.path.replace(f"{ROOT}/bodies/", f"{self.GHOST}/", 1)] = {
+                "position": H[:, j, :3, 3], "quaternion": quats[:, j]}
+        return props
 
     @staticmethod
     def transform_commands(props: dict) -> list:

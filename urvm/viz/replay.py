@@ -213,12 +213,18 @@ def _f32(a) -> str:
 
 
 def _continuous_quaternions(Q: np.ndarray) -> np.ndarray:
-    """Flip signs so that consecutive quaternions are in the same hemisphere."""
-    Q = Q.copy()
-    for i in range(1, Q.shape[0]):
-        if np.dot(Q[i], Q[i - 1]) < 0.0:
-            Q[i] = -Q[i]
-    return Q
+    """Flip signs so that consecutive quaternions are in the same hemisphere.
+
+    Row ``i`` is flipped when its dot product with row ``i - 1`` *as already flipped* is
+    negative; as a flip only changes signs, that is the running product of the signs of the
+    dot products of the rows as given (one NumPy pass instead of a loop over the rows).
+    """
+    Q = np.asarray(Q, dtype=float)
+    if Q.shape[0] < 2:
+        return Q.copy()
+    dots = (Q[1:, None, :] @ Q[:-1, :, None])[:, 0, 0]  # the np.dot of each consecutive pair
+    sign = np.cumprod(np.where(dots < 0.0, -1.0, 1.0))
+    return Q * np.concatenate([[1.0], sign])[:, None]
 
 
 def _check_finite(result) -> None:
@@ -344,17 +350,15 @@ def record_replay(system, result, path, *, fps=30.0, meshes=True, actuation="aut
         tg, qg = _ghost_series(model, ghost)
         ghost_q = _interpolate_q(model, tg, qg, tk)[0]
 
-    # Node properties at every frame.
-    frames = []
-    for j in range(tk.size):
-        frames.append(scene.node_props(
-            qk[j],
-            wrench_B=rs["wrench_body"][j] if draw_wrench else None,
-            thrust=rs["thrust"][j] if draw_thr else None,
-            junction_wrenches_B=rs["junction_wrenches"][j] if has_junction else None,
-            scales=sc))
-        if ghost_q is not None:
-            frames[-1].update(scene.ghost_props(ghost_q[j]))
+    # Node properties at every frame: {node: {property: (K, d) array}}.
+    series = scene.node_props_series(
+        qk,
+        wrench_B=rs["wrench_body"] if draw_wrench else None,
+        thrust=rs["thrust"] if draw_thr else None,
+        junction_wrenches_B=rs["junction_wrenches"] if has_junction else None,
+        scales=sc)
+    if ghost_q is not None:
+        series.update(scene.ghost_props_series(ghost_q))
 
     # Static scene.
     zf = floor_depth
@@ -366,14 +370,14 @@ def record_replay(system, result, path, *, fps=30.0, meshes=True, actuation="aut
                                                       xy_span + 3.0 * scene.size))
     if ghost_q is not None:
         cmds += scene.ghost_commands(GHOST_COLOR, GHOST_OPACITY)
-    cmds += scene.transform_commands(frames[0])
+    cmds += scene.transform_commands({node: {prop: V[0] for prop, V in p.items()}
+                                      for node, p in series.items()})
 
     # Tracks.
     animations: dict[str, list] = {}
     n_tracks = 0
-    for node in frames[0]:
-        for prop in frames[0][node]:
-            V = np.array([f[node][prop] for f in frames], dtype=float)
+    for node, node_series in series.items():
+        for prop, V in node_series.items():
             if prop == "quaternion":
                 V = _continuous_quaternions(V)
             if tk.size < 2 or np.max(np.ptp(V, axis=0)) < _STATIC_TOL[prop]:
