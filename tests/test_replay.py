@@ -523,3 +523,156 @@ def test_live_viewer_accepts_partial_states(live_viewer, uvms):
     assert live_viewer.frames_shown == shown + 3
     moved = {path for path, T in live_viewer._last.items() if path not in collapsed or not np.allclose(T, collapsed[path])}
     assert moved and all("/junction/" in path for path in moved), moved  # only the junction arrows redrawn
+
+# ----------------------------------------------------------------------------------------
+# The replay's series path (all key frames at once) against the per-frame path
+# ----------------------------------------------------------------------------------------
+
+
+def _with_zero_windows(result):
+    """``result`` with every actuator and junction input zero over the first 0.5 s and over
+    [3 s, 4 s): the zero-length arrow rule (keep the last direction) at the start and mid-run."""
+    r = SimpleNamespace(**vars(result))
+    off = (r.t < 0.5) | ((r.t >= 3.0) & (r.t < 4.0))
+    for name in ("wrench_body", "thrust", "junction_wrenches"):
+        a = getattr(r, name)
+        if a is not None:
+            a = np.array(a)
+            a[off] = 0.0
+            setattr(r, name, a)
+    return r
+
+
+def _per_frame_series(scene, Q, wrench_B=None, thrust=None, junction_wrenches_B=None, scales=None):
+    """The reference: :meth:`UvmsScene.node_props` called frame by frame, stacked per property."""
+    frames = [scene.node_props(Q[k], wrench_B=None if wrench_B is None else wrench_B[k],
+                               thrust=None if thrust is None else thrust[k],
+                               junction_wrenches_B=None if junction_wrenches_B is None else junction_wrenches_B[k],
+                               scales=scales) for k in range(len(Q))]
+    return {node: {prop: np.array([f[node][prop] for f in frames]) for prop in frames[0][node]}
+            for node in frames[0]}
+
+
+def _ghost_per_frame_series(scene, Q):
+    frames = [scene.ghost_props(q) for q in Q]
+    return {node: {prop: np.array([f[node][prop] for f in frames]) for prop in frames[0][node]}
+            for node in frames[0]}
+
+
+def _assert_same_series(a, b):
+    assert list(a) == list(b)  # the same nodes in the same order (the replay's track order)
+    for node in a:
+        assert list(a[node]) == list(b[node]), node
+        for prop in a[node]:
+            np.testing.assert_allclose(a[node][prop], b[node][prop], rtol=0, atol=1e-12,
+                                       err_msg=f"{node} {prop}")
+
+
+def test_node_props_series_equals_per_frame_node_props(uvms, run10):
+    """``node_props_series`` gives what ``node_props`` gives at each frame (to 1e-12: the same
+    operations, vectorised; round-off is the only allowed difference), with the wrench, the
+    thruster and the junction arrows, including the zero-length arrow rule, which carries over
+    from earlier calls (the remembered directions) and is updated like the per-frame calls do."""
+    r = _with_zero_windows(run10)
+    opts = SceneOptions(wrench=True, thrusters=True, junctions=True)
+    sc = auto_scales(1.0, wrench_B=r.wrench_body, thrust=r.thrust, junction_wrenches_B=r.junction_wrenches)
+    Q, W, T, J = r.q[::5], r.wrench_body[::5], r.thrust[::5] if r.thrust is not None else None, r.junction_wrenches[::5]
+    ref, new = UvmsScene(uvms, opts), UvmsScene(uvms, opts)
+    half = len(Q) // 2  # two calls each: the second starts from the directions the first left
+    for sl in (slice(0, half), slice(half, None)):
+        expected = _per_frame_series(ref, Q[sl], W[sl], None if T is None else T[sl], J[sl], sc)
+        got = new.node_props_series(Q[sl], wrench_B=W[sl], thrust=None if T is None else T[sl],
+                                    junction_wrenches_B=J[sl], scales=sc)
+        _assert_same_series(got, expected)
+        assert ref._last_dir.keys() == new._last_dir.keys()
+        for k in ref._last_dir:
+            np.testing.assert_allclose(new._last_dir[k], ref._last_dir[k], rtol=0, atol=1e-12)
+    # Without inputs every arrow has zero length from the start: it points along -z (the
+    # documented default direction), i.e. +y turned onto -z: -90 deg about x, closed form.
+    fresh = UvmsScene(uvms, opts).node_props_series(Q[:4])
+    for a in UvmsScene(uvms, opts).arrows:
+        np.testing.assert_allclose(fresh[a.path]["quaternion"],
+                                   np.tile([-np.sqrt(0.5), 0.0, 0.0, np.sqrt(0.5)], (4, 1)), atol=1e-15)
+        np.testing.assert_allclose(fresh[a.path + "/head"]["scale"], 1e-6)
+
+
+def test_zero_length_arrow_keeps_the_last_direction_in_the_series(uvms, run10):
+    """In a window of zero wrench the force arrow keeps the quaternion of the last frame before
+    the window (the rule of ``node_props``, stated in the class Notes), and has zero length."""
+    r = _with_zero_windows(run10)
+    Q, W = r.q, r.wrench_body
+    s = UvmsScene(uvms, SceneOptions(wrench=True)).node_props_series(Q, wrench_B=W)
+    quat = s["/meshcat/urvm/wrench/force"]["quaternion"]
+    window = np.flatnonzero((r.t >= 3.0) & (r.t < 4.0))
+    np.testing.assert_array_equal(quat[window], np.tile(quat[window[0] - 1], (window.size, 1)))
+    np.testing.assert_allclose(s["/meshcat/urvm/wrench/force/head"]["scale"][window], 1e-6)
+    # After the window the arrow follows the force again: R_NB f_B, as test_arrow_points_along_world_force.
+    k = window[-1] + 1
+    R_NB = pin.Quaternion(Q[k, 6], *Q[k, 3:6]).toRotationMatrix()
+    y_N = pin.Quaternion(quat[k, 3], *quat[k, :3]).toRotationMatrix()[:, 1]
+    f_N = R_NB @ W[k, :3]
+    np.testing.assert_allclose(y_N, f_N / np.linalg.norm(f_N), atol=1e-12)
+
+
+def test_ghost_props_series_equals_per_frame_ghost_props(uvms, run10):
+    Q = run10.q[::7]
+    scene = UvmsScene(uvms)
+    _assert_same_series(scene.ghost_props_series(Q), _ghost_per_frame_series(UvmsScene(uvms), Q))
+
+
+def test_vectorised_quaternions_equal_the_one_matrix_functions():
+    """``quaternions_from_rotations`` against Pinocchio's ``Quaternion(R)`` (an independent, C++
+    implementation) and ``quaternions_from_y_to`` against ``quaternion_from_y_to``, on random
+    rotations/directions plus every branch: positive trace, each largest diagonal entry, the
+    half turns, and +y itself and its antipode. Tolerance 1e-15: a few ulps of a unit quaternion."""
+    from urvm.viz.drawing import quaternions_from_rotations, quaternions_from_y_to
+
+    rng = np.random.default_rng(7)
+    R = np.array([pin.exp3(rng.normal(size=3) * 1.5) for _ in range(500)]
+                 + [np.diag([1.0, -1.0, -1.0]), np.diag([-1.0, 1.0, -1.0]), np.diag([-1.0, -1.0, 1.0]), np.eye(3)])
+    expected = np.array([pin.Quaternion(Ri).coeffs() for Ri in R])
+    np.testing.assert_allclose(quaternions_from_rotations(R), expected, rtol=0, atol=1e-15)
+    D = np.vstack([rng.normal(size=(500, 3)), [[0.0, 1.0, 0.0], [0.0, -2.0, 0.0], [0.0, 0.0, -1.0], [1e-9, -1.0, 0.0]]])
+    np.testing.assert_allclose(quaternions_from_y_to(D), [quaternion_from_y_to(d) for d in D], rtol=0, atol=1e-15)
+
+
+def test_continuous_quaternions_equals_the_sequential_rule():
+    """The one-pass sign flips against the rule written as a loop (flip a row when its dot
+    product with the previous row, as already flipped, is negative)."""
+    from urvm.viz.replay import _continuous_quaternions
+
+    rng = np.random.default_rng(3)
+    Q = rng.normal(size=(400, 4))
+    Q /= np.linalg.norm(Q, axis=1)[:, None]
+    expected = Q.copy()
+    for i in range(1, len(expected)):
+        if np.dot(expected[i], expected[i - 1]) < 0.0:
+            expected[i] = -expected[i]
+    np.testing.assert_array_equal(_continuous_quaternions(Q), expected)
+    np.testing.assert_array_equal(_continuous_quaternions(Q[:1]), Q[:1])
+
+
+def test_replay_file_is_the_same_through_the_per_frame_path(uvms, run10, tmp_path, monkeypatch):
+    """The HTML that record_replay writes through ``node_props_series`` is byte for byte the one
+    it writes when the series is built by calling ``node_props`` frame by frame (the previous
+    implementation), with thrusters, wrench, junctions, zero-length arrows and a ghost. meshcat
+    gives every geometry a time-based ``uuid.uuid1()``, so both files are written with the same
+    deterministic uuids (otherwise no two replays are ever byte-identical)."""
+    import itertools
+    import uuid
+
+    import meshcat.geometry
+
+    r = _with_zero_windows(synthetic_result(uvms, duration=5.0))
+    ghost = (r.t, r.q[::-1].copy())
+
+    def write(name):
+        counter = itertools.count()
+        monkeypatch.setattr(meshcat.geometry.uuid, "uuid1", lambda: uuid.UUID(int=next(counter)))
+        return record_replay(uvms, r, tmp_path / name, fps=20, actuation="both", ghost=ghost).path.read_bytes()
+
+    series = write("series.html")
+    monkeypatch.setattr(UvmsScene, "node_props_series", _per_frame_series)
+    monkeypatch.setattr(UvmsScene, "ghost_props_series", _ghost_per_frame_series)
+    per_frame = write("per_frame.html")
+    assert series == per_frame
