@@ -38,10 +38,7 @@ from numba import njit
 from urvm.control._smc_kernel import _wrap, smc_step
 from urvm.spatial import quat_rotation_entries
 from urvm.dynamics._aba_kernel import (
-    _pass1,
-    _pass2,
-    _pass3,
-    _solve_spd6,
+    _forward,
     _workspace,
     predict,
 )
@@ -223,23 +220,11 @@ def tangent(d, v, out, J):
 def aba_forward(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, arm_roots, arm_mount,
                 n_arms, fluid, q, v, tau, qdd, ws):
     """Accelerations of ``predict(..., mode=0)`` (its passes 1-3, the same arithmetic) without the
-    junction wrenches; ``ws``: a ``_workspace`` of the model. False when not physical."""
-    Rl, oR, pl, IA, six, D, u, work, mats, vecs, t = ws
-    V, C, P0, P, U, A = six[0], six[1], six[2], six[3], six[4], six[5]
-    X6, T6, Ia = mats[0], mats[1], mats[2]
-    S, m, pa = vecs[0], vecs[1], vecs[2]
-    _pass1(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, q, v, Rl, pl, oR, V, C, P0,
-           work, S, m, t)
-    if not _pass2(topo, axes, inertia, added_mass, tau, Rl, pl, C, P0, IA, P, U, D, u, S, Ia, pa, X6, T6):
-        return False
-    for r in range(6):
-        m[r] = tau[topo[1, 3] + r] - P[1, r]
-    if not _solve_spd6(IA[1], m, A[1], X6, pa):
-        return False
-    iv1 = topo[1, 3]
-    qdd[iv1 : iv1 + 6] = A[1]
-    _pass3(topo, axes, Rl, pl, A, C, U, u, D, S, qdd)
-    return True
+    junction wrenches; ``ws``: a ``_workspace`` of the model. False when not physical. The
+    plant's own forward dynamics (:func:`urvm.dynamics._aba_kernel._forward`) on the loop's
+    argument list."""
+    return _forward(topo, axes, place, inertia, added_mass, damping, buoyancy, quad_ptr, quad_mats, fluid, q, v, tau, qdd,
+                    ws)
 
 
 @njit(cache=True)
