@@ -109,3 +109,19 @@ def test_forward_speed_damping_acts_in_its_element_frame():
     F_e = -nu_e[0] * (D @ nu_e)
     np.testing.assert_allclose(F, X.T @ F_e, rtol=1e-12, atol=1e-14)
     assert F @ nu == pytest.approx(F_e @ nu_e, rel=1e-12)
+
+
+def test_system_data_is_this_threads_pinocchio_data_after_an_evaluation():
+    """``System.data``: the Pinocchio data of this thread's workspace, as the last evaluation left
+    it (its docstring). After the reference engine's forward dynamics at a configuration whose
+    vehicle sits at p_N = (1, 2, 3), the root joint's placement there is that translation (the
+    kinematics Pinocchio ran for the evaluation)."""
+    import pinocchio as pin
+
+    system = urvm.load_system("paper").with_engine("reference")
+    q = system.neutral()
+    q[:3] = (1.0, 2.0, 3.0)
+    system.forward_dynamics(q, np.zeros(system.nv), np.zeros(system.nv))
+    data = system.data
+    assert isinstance(data, pin.Data) and data is system.workspace().data
+    np.testing.assert_allclose(data.oMi[1].translation, [1.0, 2.0, 3.0], atol=1e-12)
