@@ -1,0 +1,53 @@
+"""The augmented plant of the mixed-sensitivity problem (urvm.control.hinf.mixed_sensitivity):
+properties its construction must keep, written for the mutants that survived the suite.
+
+* A weight is a transfer function, not a realization: ``w_p = 2`` and ``w_p = 2 (s + 1)/(s + 1)``
+  (the same function with a cancelled pole) give augmented plants with the same frequency
+  response (the generalized plant of Skogestad & Postlethwaite, *Multivariable Feedback
+  Control*, 2nd ed., section 3.8, depends on the weights only through their values).
+* Properness of ``w_r G`` is a property of the functions, so it cannot depend on the units of
+  ``G``: ``G`` scaled by 1e-12 is refused exactly as ``G`` is when ``w_r = s^2/10`` makes
+  ``w_r G`` improper (a first-order ``G`` with ``C B != 0``).
+"""
+
+from __future__ import annotations
+
+import control
+import numpy as np
+import pytest
+
+from urvm.control.hinf.mixed_sensitivity import mixed_sensitivity_plant
+from urvm.errors import ControllerError
+
+
+def _plant(scale: float = 1.0, order: int = 2) -> control.StateSpace:
+    # a 2 x 2 mass-damper per axis: x'' = (u - x') / m, strictly proper (C B = 0 for order 2)
+    if order == 2:
+        A = np.array([[0.0, 1.0], [0.0, -1.0]])
+        B = np.array([[0.0], [0.5]])
+        C = np.array([[1.0, 0.0]])
+    else:
+        A, B, C = np.array([[-1.0]]), np.array([[1.0]]), np.array([[1.0]])
+    Ab, Bb, Cb = (np.kron(np.eye(2), M) for M in (A, B, C))
+    return control.ss(Ab, scale * Bb, Cb, np.zeros((2, 2)))
+
+
+def test_a_constant_weight_and_the_same_weight_with_a_cancelled_pole_give_one_plant():
+    G = _plant()
+    w_r = control.tf([1.0], [10.0])
+    P_const = mixed_sensitivity_plant(G, 2.0, w_r)
+    P_cancel = mixed_sensitivity_plant(G, control.tf([2.0, 2.0], [1.0, 1.0]), w_r)
+    for w in (1e-3, 0.1, 1.0, 10.0, 1e3):
+        np.testing.assert_allclose(P_const(1j * w), P_cancel(1j * w), rtol=1e-12, atol=1e-12)
+    # and the constant weight is exactly 2 on e = r - y at every frequency: z_p = 2 (r - G u)
+    np.testing.assert_allclose(np.asarray(P_const(1j))[:2, :2], 2.0 * np.eye(2), atol=1e-12)
+
+
+@pytest.mark.parametrize("scale", [1.0, 1e-12])
+def test_properness_of_w_r_g_does_not_depend_on_the_units_of_g(scale):
+    w_r = control.tf([1.0, 0.0, 0.0], [10.0])  # s^2 / 10, the paper's Eq. 15
+    with pytest.raises(ControllerError, match="w_r \\* G is improper"):
+        mixed_sensitivity_plant(_plant(scale, order=1), control.tf([10.0, 100.0], [1000.0, 1.0]), w_r)
+    # a second-order G (relative degree 2) makes w_r G proper at either scale
+    P = mixed_sensitivity_plant(_plant(scale, order=2), control.tf([10.0, 100.0], [1000.0, 1.0]), w_r)
+    assert P.ninputs == 4 and P.noutputs == 6
