@@ -204,9 +204,6 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
                "off-axis part small enough for allclose leaves the norm 1.0), so '< 0' and '< 1' decide alike"),
     Equivalent("urvm/dynamics/plant.py", "MatMult-swap", "self.hydro_table.MA[k] @ data.v[j].vector", "MA[k] @ data.v[j]",
                "the hydro table's MA is symmetrized when it is built (0.5 (MA + MA^T)), so v @ MA = MA @ v"),
-    Equivalent("urvm/dynamics/plant.py", "return->None", "return ws.plant", "return ws.plant",
-               "forward_dynamics calls _plant_kernel only when this thread has none yet; the early return is "
-               "reached from warm_up alone, which ignores the value"),
     Equivalent("urvm/control/smc.py", "Eq->NotEq", "info == 0", "if info == 0",
                "the SVD fallback of a symmetric positive semi-definite D gives its largest eigenvalue too: only the speed differs"),
     Equivalent("urvm/control/hinf/mixed_sensitivity.py", "Mult->Div", "z_g * W", "z_g * W - z_b * B",
