@@ -51,3 +51,44 @@ def test_properness_of_w_r_g_does_not_depend_on_the_units_of_g(scale):
     # a second-order G (relative degree 2) makes w_r G proper at either scale
     P = mixed_sensitivity_plant(_plant(scale, order=2), control.tf([10.0, 100.0], [1000.0, 1.0]), w_r)
     assert P.ninputs == 4 and P.noutputs == 6
+
+
+def _fossen_restoring(eta, W, B, r_g, r_b):
+    """Fossen (2011), *Handbook of Marine Craft Hydrodynamics and Motion Control*, Eq. 4.6: the
+    restoring forces and moments g(eta) of a submerged body (body axes), written out here."""
+    phi, theta = eta[3], eta[4]
+    (xg, yg, zg), (xb, yb, zb) = r_g, r_b
+    s, c = np.sin, np.cos
+    return np.array([
+        (W - B) * s(theta),
+        -(W - B) * c(theta) * s(phi),
+        -(W - B) * c(theta) * c(phi),
+        -(yg * W - yb * B) * c(theta) * c(phi) + (zg * W - zb * B) * c(theta) * s(phi),
+        (zg * W - zb * B) * s(theta) + (xg * W - xb * B) * c(theta) * c(phi),
+        -(xg * W - xb * B) * c(theta) * s(phi) - (yg * W - yb * B) * s(theta),
+    ])
+
+
+def test_the_test_vehicles_stiffness_is_the_jacobian_of_fossens_restoring_forces():
+    """sf30k_linear_model's K (recovered from its state space, M nu' = tau - D nu - K eta) is the
+    Jacobian of Fossen's g(eta) at rest (central differences, step 1e-6 rad: error ~1e-9 of
+    W - B), with W = m g and B = rho g V of the published figures and the centre of buoyancy
+    0.3 m above the centre of gravity (FRD: z_b = -0.3 m)."""
+    from urvm.control.hinf.mixed_sensitivity import sf30k_linear_model
+    from urvm.model import published as pub
+
+    sys = sf30k_linear_model()
+    A, Bm = np.asarray(sys.A), np.asarray(sys.B)
+    M = np.linalg.inv(Bm[:6])  # B = [M^-1; 0]
+    K = -M @ A[:6, 6:]  # A = [[-M^-1 D, -M^-1 K], [I, 0]]
+    g = 9.80665
+    W, B = pub.SF30K_MASS * g, pub.SF30K_RHO * g * pub.SF30K_VOLUME
+    r_g, r_b = (0.0, 0.0, 0.0), (0.0, 0.0, -pub.SF30K_COB_ABOVE_COM)
+    h = 1e-6
+    J = np.zeros((6, 6))
+    for k in range(6):
+        d = np.zeros(6)
+        d[k] = h
+        J[:, k] = (_fossen_restoring(d, W, B, r_g, r_b) - _fossen_restoring(-d, W, B, r_g, r_b)) / (2 * h)
+    # g(eta) is a force on the left of M nu' + D nu + g(eta) = tau: K = dg/deta
+    np.testing.assert_allclose(K, J, atol=1e-6 * abs(W - B) + 1e-9 * B)
