@@ -35,6 +35,7 @@ import numpy as np
 from numba import njit, types
 from numba.core import cgutils
 from numba.core.imputils import impl_ret_untracked
+from numba.core import config
 from numba.extending import intrinsic
 from numba.np.arrayobj import make_array, populate_array
 
@@ -93,6 +94,17 @@ def _untracked(typingctx, a):
         return impl_ret_untracked(context, builder, signature.return_type, out._getvalue())
 
     return a(a), codegen
+
+
+if config.DISABLE_JIT:  # NUMBA_DISABLE_JIT=1 (debugging; the mutation runner's kernel mutants): plain NumPy
+    def _view(flat, offset, shape):  # noqa: F811 - the interpreted twin of the intrinsic above
+        size = 1
+        for d in shape:
+            size *= d
+        return flat[offset : offset + size].reshape(shape)
+
+    def _untracked(a):  # noqa: F811 - the interpreted twin of the intrinsic above
+        return a
 
 
 @njit(cache=True, inline="always")

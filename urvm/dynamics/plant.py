@@ -277,7 +277,8 @@ class System:
         # another type (a list, float32, a strided or read-only view) raises TypeError at once,
         # and forward_dynamics converts it, rather than numba compiling a variant for seconds.
         kernel(ints, floats.copy(), pin.neutral(self.model), np.zeros(self.nv), np.zeros(self.nv), np.empty(self.nv))
-        kernel.disable_compile()
+        if hasattr(kernel, "disable_compile"):  # not under NUMBA_DISABLE_JIT, where the kernel is Python
+            kernel.disable_compile()
         return kernel, ints, floats, self.nv
 
     def warm_up(self) -> "System":
