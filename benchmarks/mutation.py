@@ -82,7 +82,8 @@ MODULES: dict[str, tuple[str, ...]] = {
     # the rest of the H-infinity synthesis: the LMI and the Riccati routes on the test problems
     **{f"urvm/control/hinf/{name}.py": ("tests/test_hinf_lmi.py", "tests/test_hinf_fast.py",
                                         "tests/test_mutation_kills_hinf_design.py",
-                                        "tests/test_mutation_kills_hinf_partition.py")
+                                        "tests/test_mutation_kills_hinf_partition.py",
+                                        "tests/test_mutation_kills_hinf_reduction.py")
        for name in ("partition", "lmis", "reconstruction", "synthesis", "riccati", "norms")},
     # the kernels: held equal to their reference implementations
     "urvm/control/_smc_kernel.py": ("tests/test_smc.py::test_compiled_step_equals_the_reference_step",

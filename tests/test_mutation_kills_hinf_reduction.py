@@ -1,0 +1,49 @@
+"""Controller reduction (urvm.control.hinf.reconstruction.reduce_controller), written for the
+mutants that survived the suite: closed forms of balanced truncation.
+
+* Truncation to order 0 of a stable controller keeps its feedthrough: ``K = 1/(s + 1) + 0.5``
+  becomes the static gain 0.5 (balanced truncation keeps ``D``; Zhou, Doyle & Glover, *Robust
+  and Optimal Control*, section 7.2).
+* The unstable part is kept whole (the additive decomposition ``K = K_s + K_u`` by a
+  block-diagonalizing Sylvester transform): ``K = 1/(s + 1) + 1/(s - 2)`` truncated to one
+  state is exactly ``1/(s - 2)``, at every frequency.
+* An order outside ``0 .. n``, or below the number of unstable modes, is refused by name.
+"""
+
+from __future__ import annotations
+
+import control
+import numpy as np
+import pytest
+
+from urvm.control.hinf import reduce_controller
+from urvm.errors import SynthesisError
+
+
+def test_order_zero_keeps_the_feedthrough_alone():
+    K = control.ss([[-1.0]], [[1.0]], [[1.0]], [[0.5]])
+    Kr, gamma = reduce_controller(K, 0)
+    assert Kr.nstates == 0 and gamma is None
+    np.testing.assert_allclose(np.asarray(Kr.D), [[0.5]], atol=0.0)
+
+
+def test_the_unstable_part_is_kept_whole():
+    K = control.ss(np.diag([-1.0, 2.0]), [[1.0], [1.0]], [[1.0, 1.0]], [[0.0]])
+    Kr, _ = reduce_controller(K, 1)
+    assert Kr.nstates == 1
+    np.testing.assert_allclose(np.asarray(Kr.poles()).real, [2.0], rtol=1e-12)
+    for w in (0.01, 0.3, 1.0, 10.0):
+        np.testing.assert_allclose(np.asarray(Kr(1j * w)).ravel(), [1.0 / (1j * w - 2.0)], rtol=1e-12)
+
+
+@pytest.mark.parametrize("order", [-1, 3])
+def test_an_order_outside_the_controller_is_refused(order):
+    K = control.ss(np.diag([-1.0, -3.0]), [[1.0], [1.0]], [[1.0, 1.0]], [[0.0]])
+    with pytest.raises(SynthesisError, match=f"order = {order} must be in 0 .. 2"):
+        reduce_controller(K, order)
+
+
+def test_an_order_below_the_unstable_modes_is_refused():
+    K = control.ss(np.diag([-1.0, 2.0]), [[1.0], [1.0]], [[1.0, 1.0]], [[0.0]])
+    with pytest.raises(SynthesisError, match="1 unstable modes; order = 0 cannot keep them"):
+        reduce_controller(K, 0)
