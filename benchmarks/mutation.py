@@ -124,6 +124,10 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
                  "with one sample t[-1] - t[0] is 0.0, the else's span, and no sample takes the else either way",
                  count=2, at=before + " else")
       for op, before in (("const 1->0", "1"), ("Gt->GtE", "len(t) > 1"))),
+    Equivalent("urvm/control/hinf/reconstruction.py", "const 1.0->-1.0", "1.0", "Si = 1.0 / sv[:r]",
+               "Si enters only as Si[:, None] * Mm * Si[None, :]: its sign squares away"),
+    Equivalent("urvm/control/hinf/reconstruction.py", "const True->False", "True", "np.linalg.pinv(LPL, rcond=1e-14, hermitian=True)",
+               "LPL is symmetrized (_sym) before the call: the pseudo-inverse by eigh or by SVD is the same matrix to round-off"),
     Equivalent("urvm/sim/metrics.py", "const 0.0->1.0", "0.0", "return float(abs(y[-1])) if len(y) else 0.0",
                "an empty signal never gets a result: signal_stats' argmax and wrench_stats' np.max(axis=0) raise on it"),
     Equivalent("urvm/sim/metrics.py", "const 0.0->1.0", "0.0", "float(np.max(norm)) if len(norm) else 0.0",
