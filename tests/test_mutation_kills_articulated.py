@@ -57,21 +57,30 @@ def test_a_vehicle_without_arms_is_predicted_like_the_plant():
     assert np.abs(qdd - qdd_ref).max() < 1e-9 * max(np.abs(qdd_ref).max(), 1.0)
 
 
-def test_the_first_use_message_is_printed_only_without_a_cached_kernel(tmp_path, monkeypatch, capsys):
+def test_the_first_use_message_is_printed_only_without_a_cached_kernel(monkeypatch, capsys):
     # _compile's docstring: numba compiles on first use and says so; with the kernel in its cache
-    # nothing is printed. _cached reads numba's index file, and an unknown numba layout counts as cached.
+    # nothing is printed. numba_cached asks numba's own index loader for entries of this source
+    # (an index file alone is not enough: a flushed or stale cache has one and nothing to load),
+    # and an unknown numba layout counts as cached.
     from types import SimpleNamespace
 
-    index = tmp_path / "forward_dynamics.nbi"
-    module = SimpleNamespace(forward_dynamics=SimpleNamespace(
-        _cache=SimpleNamespace(_cache_file=SimpleNamespace(_index_path=str(index)))))
-    assert articulated._cached(module) is False
-    index.write_text("")
-    assert articulated._cached(module) is True
-    assert articulated._cached(SimpleNamespace()) is True  # another numba: say nothing
+    def fake(entries):
+        index = SimpleNamespace(_load_index=lambda: entries)
+        return SimpleNamespace(plant_accelerations=SimpleNamespace(_cache=SimpleNamespace(_cache_file=index)))
+
+    assert articulated.numba_cached(fake({})) is False
+    assert articulated.numba_cached(fake({"(array(float64, 1d, C),)": "an overload"})) is True
+    assert articulated.numba_cached(SimpleNamespace(plant_accelerations=SimpleNamespace())) is True  # another numba
+
+    def broken():
+        raise EOFError("a truncated index")
+
+    unreadable = SimpleNamespace(plant_accelerations=SimpleNamespace(_cache=SimpleNamespace(
+        _cache_file=SimpleNamespace(_load_index=broken))))
+    assert articulated.numba_cached(unreadable) is False  # numba will compile: say so
     for cached, expected in ((True, ""), (False, "compiling the dynamics kernels")):
         monkeypatch.setattr(articulated, "_kernels", None)
-        monkeypatch.setattr(articulated, "_cached", lambda module, cached=cached: cached)
+        monkeypatch.setattr(articulated, "numba_cached", lambda module, cached=cached: cached)
         kernels = articulated._compile()
         err = capsys.readouterr().err
         assert (expected in err) if expected else err == ""

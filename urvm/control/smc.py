@@ -250,7 +250,7 @@ class SlidingModeController:
         """``(s, r, r_dot, e_z)`` of Eq. 5 at a state.
 
         ``q`` gives ``R_NB`` (its quaternion), ``eta`` the errors (ZYX angles, the angle errors
-        wrapped to (-pi, pi]); ``e_z = R_NB^T [0 0 1]`` is returned for the restoring term.
+        wrapped to [-pi, pi)); ``e_z = R_NB^T [0 0 1]`` is returned for the restoring term.
         Scalar arithmetic on Python floats: a dozen NumPy calls on 3-vectors cost more.
         """
         x, y, z, w = q[3:7].tolist()

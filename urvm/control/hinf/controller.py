@@ -272,7 +272,7 @@ class HinfController:
     """A discrete linear controller on the pose error, plus the hover trim.
 
     ``tau = tau_0 + C x + D e``, ``x+ = A x + B e``, ``e = eta_d - eta`` (the yaw error wrapped to
-    (-pi, pi]). Build it with :meth:`design` (the paper's H-infinity controller) or
+    [-pi, pi)). Build it with :meth:`design` (the paper's H-infinity controller) or
     :meth:`from_statespace` (any continuous or discrete linear controller).
 
     Attributes
@@ -472,7 +472,7 @@ class HinfController:
         self._xe[:] = 0.0
 
     def error(self, eta: np.ndarray) -> np.ndarray:
-        """``e = eta_d - eta`` with the angle errors wrapped to (-pi, pi]."""
+        """``e = eta_d - eta`` with the angle errors wrapped to [-pi, pi) (Python's and NumPy's modulo: an error of exactly pi is -pi)."""
         e = self.eta_d - eta
         e[3:] = np.remainder(e[3:] + np.pi, 2 * np.pi) - np.pi
         return e
