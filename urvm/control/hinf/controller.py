@@ -472,7 +472,8 @@ class HinfController:
         self._xe[:] = 0.0
 
     def error(self, eta: np.ndarray) -> np.ndarray:
-        """``e = eta_d - eta`` with the angle errors wrapped to [-pi, pi) (Python's and NumPy's modulo: an error of exactly pi is -pi)."""
+        """``e = eta_d - eta`` with the angle errors wrapped to [-pi, pi) (NumPy's modulo: an
+        error of exactly pi is -pi)."""
         e = self.eta_d - eta
         e[3:] = np.remainder(e[3:] + np.pi, 2 * np.pi) - np.pi
         return e
