@@ -237,3 +237,178 @@ def test_a_zero_lag_is_no_lag():
     assert check_rate(G, 0.1, 0.0) == []
     K_d = control.ss([[0.2]], [[0.0]], [[0.0]], [[5.0]], 0.1)
     assert sampled_loop_radius(G, K_d, actuator_time_constant=0.0) == pytest.approx(0.5, rel=1e-12)
+
+
+def _discrete_controller(dt=0.1, seed=18):
+    # a 2-state discrete 6-in 6-out controller with no symmetry (a transposed product differs)
+    rng = np.random.default_rng(seed)
+    A = 0.5 * rng.standard_normal((2, 2))
+    B, C, D = rng.standard_normal((2, 6)), rng.standard_normal((6, 2)), rng.standard_normal((6, 6))
+    return A, B, C, D, control.ss(A, B, C, D, dt)
+
+
+def _measurement(eta):
+    from urvm.control.base import Measurement
+
+    return Measurement(t=0.0, q=np.zeros(7), v=np.zeros(6), eta=np.asarray(eta, dtype=float), nu=np.zeros(6),
+                       tau_joint=np.zeros(0))
+
+
+def test_the_controller_steps_its_state_space_recursion():
+    """HinfController's docstring: ``tau = tau_0 + C x + D e``, ``x+ = A x + B e``, ``e = eta_d -
+    eta``; without tau_0 and eta_d both are zero (six of each). Three steps of a given discrete
+    controller against that recursion written out by hand (x0 = 0); ``state`` is x after each
+    step, and reset puts it back to 0. Round-off only: 1e-12."""
+    from urvm.control.hinf.controller import HinfController
+
+    A, B, C, D, K_d = _discrete_controller()
+    ctrl = HinfController(K_d)
+    assert ctrl.dt == 0.1 and ctrl.tau_0.shape == (6,) and ctrl.eta_d.shape == (6,)
+    x = np.zeros(2)
+    for eta in ([0.3, -0.2, 0.1, 0.05, -0.04, 0.02], [1.0, 2.0, -3.0, 0.5, 0.1, -0.3], [0.0] * 5 + [1.0]):
+        e = -np.asarray(eta)  # eta_d = 0, angles within (-pi, pi]: no wrap
+        tau = C @ x + D @ e
+        x = A @ x + B @ e
+        np.testing.assert_allclose(ctrl.step(_measurement(eta)), tau, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(ctrl.state, x, rtol=1e-12, atol=1e-12)
+    ctrl.reset()
+    np.testing.assert_array_equal(ctrl.state, np.zeros(2))
+
+
+def test_the_trim_and_the_set_point_enter_the_step():
+    """``tau = tau_0 + C x + D e`` with ``e = eta_d - eta``: at eta = eta_d the first step (x0 = 0)
+    is tau_0 exactly; one metre off in x, the first step adds D's first column times -1."""
+    from urvm.control.hinf.controller import HinfController
+
+    *_, D, K_d = _discrete_controller()
+    tau_0, eta_d = np.arange(1.0, 7.0), np.array([1.0, 2.0, 3.0, 0.1, 0.2, 0.3])
+    ctrl = HinfController(K_d, tau_0=tau_0, eta_d=eta_d)
+    np.testing.assert_array_equal(ctrl.step(_measurement(eta_d)), tau_0)
+    ctrl.reset()
+    np.testing.assert_allclose(ctrl.step(_measurement(eta_d + np.eye(6)[0])), tau_0 - D[:, 0], rtol=1e-12)
+
+
+def test_the_angle_errors_wrap_and_the_positions_do_not():
+    """error's docstring: ``e = eta_d - eta`` with the angle errors wrapped to (-pi, pi]: an error
+    of -3.5 rad is 2 pi - 3.5, one of 3.5 rad is 3.5 - 2 pi, 7 rad is 7 - 2 pi; position errors of
+    7 m stay 7 m. Round-off: 1e-12."""
+    from urvm.control.hinf.controller import HinfController
+
+    ctrl = HinfController(_discrete_controller()[-1])
+    e = ctrl.error(np.array([-7.0, 7.0, 0.5, 3.5, -3.5, -7.0]))
+    np.testing.assert_allclose(e, [7.0, -7.0, -0.5, 2 * np.pi - 3.5, 3.5 - 2 * np.pi, 7.0 - 2 * np.pi], rtol=1e-12)
+
+
+def test_a_controller_from_a_state_space_reports_no_synthesis():
+    """design_report's docstring: built from a given controller, gamma and order are None, no
+    synthesis keys; running_order is the discrete controller's states, residualized_modes 0,
+    loop_radius None (not judged), dt the period."""
+    from urvm.control.hinf.controller import HinfController
+
+    report = HinfController(_discrete_controller()[-1]).design_report()
+    assert report == {"kind": "hinf", "gamma": None, "order": None, "running_order": 2, "residualized_modes": 0,
+                      "loop_radius": None, "dt": 0.1}
+
+
+def test_the_design_report_of_a_synthesis_and_its_route():
+    """design_report's docstring: gamma and order of the synthesis with the solver's gamma_opt,
+    max_pole_real, solver and total_time, non-finite numbers as None (JSON has no inf); the
+    synthesis route and its note only when the route is not the default LMI or a note was
+    written. The report is a stand-in object with those fields (the synthesis itself is tested in
+    tests/test_hinf_lmi.py)."""
+    from types import SimpleNamespace
+
+    from urvm.control.hinf.controller import HinfController, HinfDesign
+
+    *_, K_d = _discrete_controller()
+    K = control.ss(-np.eye(3), np.ones((3, 6)), np.ones((6, 3)), np.zeros((6, 6)))
+
+    def report_of(**report):
+        info = HinfDesign(K=K, G=K, P=K, gamma=0.25, report=SimpleNamespace(**report))
+        return HinfController(K_d, design_info=info).design_report()
+
+    lmi = report_of(gamma_opt=float("inf"), max_pole_real=-0.5, solver="CLARABEL", total_time=1.5)
+    assert lmi["gamma"] == 0.25 and lmi["order"] == 3 and lmi["running_order"] == 2
+    assert lmi["gamma_opt"] is None and lmi["max_pole_real"] == -0.5 and lmi["solver"] == "CLARABEL"
+    assert lmi["total_time"] == 1.5 and "synthesis" not in lmi and "synthesis_note" not in lmi
+    assert "max_pole_real" not in report_of(solver="CLARABEL")  # a field the report lacks is left out
+    riccati = report_of(method="riccati")
+    assert riccati["synthesis"] == "riccati" and "synthesis_note" not in riccati
+    noted = report_of(method="lmi", method_note="the Riccati route failed; the LMI was solved")
+    assert noted["synthesis"] == "lmi" and noted["synthesis_note"] == "the Riccati route failed; the LMI was solved"
+    assert report_of(gamma_opt=float("nan"))["gamma_opt"] is None
+    ctrl = HinfController(K_d)
+    ctrl.loop_radius = float("inf")
+    assert ctrl.design_report()["loop_radius"] is None
+    ctrl.loop_radius = 0.75
+    assert ctrl.design_report()["loop_radius"] == 0.75
+
+
+def test_a_discrete_controller_runs_at_its_own_period_only():
+    """from_statespace: a discrete controller is run as it is at its own period (to round-off,
+    1e-12 relative), and refused, naming both periods, at another one; one part in 1e9 is another
+    period. No lag check: actuator_time_constant=None."""
+    from urvm.control.hinf.controller import HinfController
+    from urvm.errors import ControllerError
+
+    *_, K_d = _discrete_controller(dt=0.02)
+    ctrl = HinfController.from_statespace(K_d, 0.02, actuator_time_constant=None)
+    assert ctrl.K_d is K_d and ctrl.residualized_modes == 0
+    assert HinfController.from_statespace(K_d, 0.02 * (1 + 1e-14), actuator_time_constant=None).K_d is K_d
+    with pytest.raises(ControllerError, match="dt = 0.02, not 0.1"):
+        HinfController.from_statespace(K_d, 0.1, actuator_time_constant=None)
+    with pytest.raises(ControllerError, match="not 0.02000000002"):
+        HinfController.from_statespace(K_d, 0.02 * (1 + 1e-9), actuator_time_constant=None)
+
+
+def test_the_residualization_is_logged_with_its_threshold(caplog):
+    """from_statespace's docstring: the modes faster than 1/dt are residualized and the
+    ``urvm.control.hinf.controller`` logger says how many at INFO level. A 1000 rad/s mode per
+    axis at dt = 0.02 s: 6 modes above 1/dt = 50 rad/s."""
+    import logging
+
+    from urvm.control.hinf.controller import HinfController
+
+    K = control.ss(-1000.0 * np.eye(6), np.eye(6), np.eye(6), np.zeros((6, 6)))
+    with caplog.at_level(logging.INFO, logger="urvm.control.hinf.controller"):
+        ctrl = HinfController.from_statespace(K, 0.02)
+    assert ctrl.residualized_modes == 6 and ctrl.K_d.nstates == 0
+    messages = [r.getMessage() for r in caplog.records if "residualized" in r.getMessage()]
+    assert len(messages) == 1 and "had 6 modes faster than 1/dt = 50 rad/s" in messages[0]
+    assert "the fastest at 1e+03 rad/s, dt = 0.02 s" in messages[0]
+
+
+@pytest.fixture(scope="module")
+def paper_vehicle():
+    import urvm
+    from urvm.control.vehicle_model import VehicleModel
+
+    return VehicleModel.from_system(urvm.load_system("paper"))
+
+
+@pytest.mark.parametrize("k, unstable", [(100.0, False), (-100.0, True)])
+def test_the_design_warns_when_its_sampled_loop_is_unstable(monkeypatch, paper_vehicle, k, unstable):
+    """design's docstring: loop_radius is the linearized sampled loop's spectral radius, with a
+    ControllerRateWarning when it is not below 1. The synthesis is replaced by a given controller
+    (so no LMI is solved; design_hinf is tested in tests/test_hinf_lmi.py): a proportional gain
+    u = k e on every axis (plus 6 decoupled slow states, which sampled_loop_radius needs, see the
+    xfail above). k = 100 (N/m, N m/rad) is a weak spring on the damped vehicle: stable, radius
+    below 1 (0.99980 computed). k = -100 is positive feedback on the yaw, which has no restoring
+    moment: psi'' = +100/I_z psi grows as exp(sqrt(100/I_z) t), so the radius exceeds 1."""
+    import warnings
+
+    from urvm.control.hinf import controller as hc
+
+    K = control.ss(-np.eye(6), np.zeros((6, 6)), np.zeros((6, 6)), k * np.eye(6))
+    monkeypatch.setattr(hc, "design_hinf", lambda G, w_p, w_r, **kw: hc.HinfDesign(K=K, G=G, P=G, gamma=1.0,
+                                                                                   report=None))
+    if unstable:
+        with pytest.warns(hc.ControllerRateWarning, match="is unstable"):
+            ctrl = hc.HinfController.design(paper_vehicle, dt=0.02, cache=False)
+        assert ctrl.loop_radius > 1.0
+    else:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", hc.ControllerRateWarning)
+            ctrl = hc.HinfController.design(paper_vehicle, dt=0.02, cache=False)
+        assert 0.99 < ctrl.loop_radius < 1.0
+    np.testing.assert_array_equal(ctrl.tau_0, paper_vehicle.trim)
