@@ -183,6 +183,12 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
                "<= and < differ only for a pole of modulus exactly omega_max, a float no design hits"),
     Equivalent("urvm/control/hinf/controller.py", "Gt->GtE", "fastest * dt > 1.0", "if fastest * dt > 1.0:",
                "> and >= differ only when the fastest pole times dt is exactly 1.0, a float no design hits"),
+    Equivalent("urvm/control/hinf/controller.py", "Gt->GtE", "abs(float(K.dt) - dt) > 1e-12 * dt",
+               "if abs(float(K.dt) - dt) > 1e-12 * dt:",
+               "> and >= differ only when the two periods differ by exactly 1e-12 dt, a float no caller hits "
+               "(equal periods give 0 > 0 and 0 >= 1e-12 dt, both false)"),
+    Equivalent("urvm/control/hinf/controller.py", "GtE->Gt", "ctrl.loop_radius >= 1.0", "if ctrl.loop_radius >= 1.0:",
+               ">= 1 and > 1 differ only at a spectral radius of exactly 1.0, which a computed eigenvalue never is"),
     Equivalent("urvm/control/combined.py", "MatMult-swap", "np.asarray(plant.D) @ M_delta", "np.asarray(plant.D) @ M_delta",
                "the outer design's plant (the linearized vehicle, or its SMC loop) is strictly proper: D = 0, so D M = M D = 0"),
     Equivalent("urvm/dynamics/_aba_kernel.py", "Lt->LtE", "root < 0", "if root < 0:",
