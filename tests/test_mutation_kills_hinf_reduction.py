@@ -47,3 +47,16 @@ def test_an_order_below_the_unstable_modes_is_refused():
     K = control.ss(np.diag([-1.0, 2.0]), [[1.0], [1.0]], [[1.0, 1.0]], [[0.0]])
     with pytest.raises(SynthesisError, match="1 unstable modes; order = 0 cannot keep them"):
         reduce_controller(K, 0)
+
+
+def test_a_coupled_unstable_mode_is_split_off_by_partial_fractions():
+    """A non-normal K (the stable and unstable modes coupled, A = [[-1, 3], [0, 2]], B = [1, 2]',
+    C = [1, 1]): by partial fractions K(s) = -1/(s + 1) + 4/(s - 2). Truncated to one state, the
+    stable part goes and the unstable part stays exactly: 4/(s - 2)."""
+    K = control.ss([[-1.0, 3.0], [0.0, 2.0]], [[1.0], [2.0]], [[1.0, 1.0]], [[0.0]])
+    for w in (0.1, 1.0):  # the partial fractions themselves
+        np.testing.assert_allclose(np.asarray(K(1j * w)).ravel(), [-1.0 / (1j * w + 1.0) + 4.0 / (1j * w - 2.0)],
+                                   rtol=1e-12)
+    Kr, _ = reduce_controller(K, 1)
+    for w in (0.01, 0.3, 1.0, 10.0):
+        np.testing.assert_allclose(np.asarray(Kr(1j * w)).ravel(), [4.0 / (1j * w - 2.0)], rtol=1e-10)
