@@ -57,21 +57,27 @@ def test_a_vehicle_without_arms_is_predicted_like_the_plant():
     assert np.abs(qdd - qdd_ref).max() < 1e-9 * max(np.abs(qdd_ref).max(), 1.0)
 
 
-def test_the_first_use_message_is_printed_only_without_a_cached_kernel(tmp_path, monkeypatch, capsys):
+def test_the_first_use_message_is_printed_only_without_a_cached_kernel(monkeypatch, capsys):
     # _compile's docstring: numba compiles on first use and says so; with the kernel in its cache
-    # nothing is printed. _cached reads numba's index file, and an unknown numba layout counts as cached.
+    # nothing is printed. numba_cached reads numba's index of plant_accelerations (dispatcher_cached):
+    # an index with entries is cached, an empty one (a flushed or stale cache) or an unreadable one
+    # is not, and an unknown numba layout counts as cached (say nothing rather than something wrong).
     from types import SimpleNamespace
 
-    index = tmp_path / "forward_dynamics.nbi"
-    module = SimpleNamespace(forward_dynamics=SimpleNamespace(
-        _cache=SimpleNamespace(_cache_file=SimpleNamespace(_index_path=str(index)))))
-    assert articulated._cached(module) is False
-    index.write_text("")
-    assert articulated._cached(module) is True
-    assert articulated._cached(SimpleNamespace()) is True  # another numba: say nothing
+    def module(load_index):
+        return SimpleNamespace(plant_accelerations=SimpleNamespace(
+            _cache=SimpleNamespace(_cache_file=SimpleNamespace(_load_index=load_index))))
+
+    def unreadable():
+        raise OSError("unreadable index")
+
+    assert articulated.numba_cached(module(lambda: {})) is False
+    assert articulated.numba_cached(module(lambda: {("sig",): "entry"})) is True
+    assert articulated.numba_cached(module(unreadable)) is False
+    assert articulated.numba_cached(SimpleNamespace(plant_accelerations=SimpleNamespace())) is True
     for cached, expected in ((True, ""), (False, "compiling the dynamics kernels")):
         monkeypatch.setattr(articulated, "_kernels", None)
-        monkeypatch.setattr(articulated, "_cached", lambda module, cached=cached: cached)
+        monkeypatch.setattr(articulated, "numba_cached", lambda module, cached=cached: cached)
         kernels = articulated._compile()
         err = capsys.readouterr().err
         assert (expected in err) if expected else err == ""
