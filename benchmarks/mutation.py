@@ -155,6 +155,12 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
                  "predict_hybrid's mode 1 never reads the vehicle's rows of tau (its acceleration is given), and "
                  "tau[6:] is written after, so a seventh zero is overwritten")
       for op, before in (("const 6->7", "6"), ("const 0.0->1.0", "0.0"))),
+    Equivalent("urvm/dynamics/articulated.py", "const 1->0", "1", "arm_roots = np.full((max(n_arms, 1)",
+               "the padding 0 instead of -1: the kernel no longer stops at it and adds slot 0's force F[0] "
+               "moved by Rl[0], pl[0]; F[0] is zero (the workspace's np.zeros, allocated in every call, and "
+               "never written: the force passes stop at joint 2), so the term is 0 for any finite Rl[0], pl[0] "
+               "(uninitialized np.empty, which no caller can fill: the workspace is the kernel's own)",
+               at="1, dtype"),
     Equivalent("urvm/dynamics/articulated.py", "const 2->3", "2", "_NO_ROOT, 2, qdd, W, W_B",
                "the kernel tests mode 0, then 1, else the feedforward mode: 3 takes the same branch as 2"),
     Equivalent("urvm/dynamics/articulated.py", "const 0->1", "0", "F = np.empty((len(self._args[0]), 6))",
@@ -189,6 +195,12 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
                "an arm's root joint is never 0 (the universe) nor 1 (the vehicle): '< 0' and '<= 0' stop at the same padding"),
     Equivalent("urvm/dynamics/_aba_kernel.py", "const 1->0", "1", "m[r] = tau[topo[1, 3] + r] - m[r]",
                "topo's universe row is zero and the vehicle's velocity index is 0: topo[0, 3] = topo[1, 3] = 0"),
+    Equivalent("urvm/dynamics/_aba_kernel.py", "const 1->0", "1", "m[r] = tau[topo[1, 3] + r] - P[1, r]",
+               "topo's universe row is zero and the vehicle's velocity index is 0: topo[0, 3] = topo[1, 3] = 0",
+               at="1, 3]"),
+    Equivalent("urvm/dynamics/_aba_kernel.py", "const 1->0", "1", "iv1 = topo[1, 3]",
+               "topo's universe row is zero and the vehicle's velocity index is 0: topo[0, 3] = topo[1, 3] = 0 "
+               "(the iv1 of _forward, predict, mass_and_bias and body_forces)", count=4),
     Equivalent("urvm/control/hinf/controller.py", "Add->Sub", "e[3:] + np.pi", "e[3:] + np.pi",
                "(e - pi) mod 2 pi = (e + pi) mod 2 pi: the same wrapped angle"),
     Equivalent("urvm/control/combined.py", "Gt->GtE", "abs(ratio - k) > 1e-09 * ratio", "if k < 1 or abs(ratio - k)",

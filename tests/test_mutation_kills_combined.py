@@ -118,3 +118,43 @@ def test_the_reference_form_moves_the_set_point_every_outer_period():
     assert outer.calls == 3
     c.reset()  # the set-point is put back
     np.testing.assert_array_equal(inner.eta_d, np.full(6, 0.5))
+
+
+def test_the_reference_forms_sampled_loop_is_the_composition_of_its_parts():
+    # design_combined's loop_radius for combination="reference": the outer controller's output is
+    # a set-point offset delta, which the sliding-mode law turns into the wrench M_delta delta
+    # (set_point_gain's docstring); the loop is the vehicle G behind the thruster lag, held by ZOH
+    # at dt, with the linearized sliding-mode feedback -[K_nu K_eta] x on G's state and the outer
+    # K_d on e = -eta (sampled_loop_radius' docstring). Composed here with python-control's own
+    # series / append / feedback and c2d (not with sampled_loop_radius): the outer branch is
+    # series(K_d, M_delta), M_delta applied after K_d. Its spectral radius must be the design's.
+    # The loop is lightly damped (radius ~0.998): two realizations of one closed loop give its
+    # eigenvalues to ~1e-12; the order M_delta K_d against K_d M_delta moves it by ~1e-4; 1e-9 abs.
+    import warnings
+
+    import control
+
+    import urvm
+    from urvm.control.combined import PAPER_THRUSTER_LAG, design_combined, linearize, set_point_gain
+    from urvm.control.hinf.controller import ControllerRateWarning
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ControllerRateWarning)
+        c = design_combined(urvm.load_system("paper").scaled(added_mass=1.2, damping=1.2), dt=0.02,
+                            combination="reference")
+    smc, K_d = c.inner, c.outer.K_d
+    dt, T = float(K_d.dt), PAPER_THRUSTER_LAG
+    G = linearize(smc.model)
+    n, m = G.nstates, G.ninputs
+    K_nu, K_eta = smc.linear_gains()
+    # plant: u -> lag -> G, measured: the pose and G's state (for the inner feedback)
+    lag = control.ss(-np.eye(m) / T, np.eye(m) / T, np.eye(m), np.zeros((m, m)))
+    G_out = control.ss(G.A, G.B, np.vstack([np.asarray(G.C), np.eye(n)]), np.zeros((G.noutputs + n, m)))
+    P_d = control.c2d(control.series(lag, G_out), dt, method="zoh")
+    # controller: u = K_set (-eta) - K_in x = -(K_set eta + K_in x)
+    K_set = control.series(K_d, control.ss([], [], [], set_point_gain(smc), dt))
+    K_in = control.ss([], [], [], np.hstack([K_nu, K_eta]), dt)
+    summed = control.series(control.append(K_set, K_in), control.ss([], [], [], np.hstack([np.eye(m), np.eye(m)]), dt))
+    loop = control.feedback(P_d, summed, sign=-1)
+    expected = float(np.max(np.abs(np.linalg.eigvals(np.asarray(loop.A)))))
+    assert c.loop_radius == pytest.approx(expected, abs=1e-9)
