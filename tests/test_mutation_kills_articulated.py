@@ -170,3 +170,30 @@ def test_a_predictor_crosses_a_process_boundary():
     tau = np.linspace(-5.0, 5.0, system.nv)
     for a, b in zip(copy.predict(q, v, tau), predictor.predict(q, v, tau)):
         np.testing.assert_array_equal(a, b)
+
+
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="urvm/dynamics/_aba_kernel.py's _untracked (commit 2c476c0) is a numba "
+                   "@intrinsic, which has no pure-Python implementation: with NUMBA_DISABLE_JIT=1 every pass "
+                   "raises NotImplementedError, so benchmarks/mutation.py can no longer run the kernel's mutants "
+                   "interpreted (its documented method, docs/develop.md 'Mutation testing')")
+def test_the_kernels_run_interpreted_under_numba_disable_jit():
+    # benchmarks/mutation.py runs a mutated kernel file with NUMBA_DISABLE_JIT=1 so that the mutated
+    # source itself runs; the kernels must then give what they give compiled (the same arithmetic).
+    # A fresh interpreter: numba reads NUMBA_DISABLE_JIT when it is imported. 1e-9 relative:
+    # compiled against interpreted floating point (fused operations may differ in the last bits).
+    import json
+    import os
+    import subprocess
+    import sys
+
+    code = ("import json, numpy as np, urvm; from urvm.dynamics.articulated import CouplingPredictor; "
+            "s = urvm.load_system('paper'); q = s.neutral(); v = 0.1 * np.ones(s.nv); "
+            "tau = np.linspace(-5.0, 5.0, s.nv); qdd, W = CouplingPredictor(s).predict(q, v, tau); "
+            "print(json.dumps(qdd.tolist()))")
+    env = dict(os.environ, NUMBA_DISABLE_JIT="1")
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr[-2000:]
+    system = urvm.load_system("paper")
+    qdd, _ = articulated.CouplingPredictor(system).predict(system.neutral(), 0.1 * np.ones(system.nv),
+                                                           np.linspace(-5.0, 5.0, system.nv))
+    np.testing.assert_allclose(json.loads(out.stdout.strip().splitlines()[-1]), qdd, rtol=1e-9, atol=1e-12)
