@@ -198,6 +198,9 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
     Equivalent("urvm/dynamics/_aba_kernel.py", "const 1->0", "1", "m[r] = tau[topo[1, 3] + r] - P[1, r]",
                "topo's universe row is zero and the vehicle's velocity index is 0: topo[0, 3] = topo[1, 3] = 0",
                at="1, 3]"),
+    Equivalent("urvm/dynamics/_aba_kernel.py", "const 51->52", "51", "flat[2 * m + 48 : 2 * m + 51])",
+               "flat = np.empty(2 * m + 51) has 2m + 51 entries: a slice ending at 2m + 52 stops at its end, "
+               "the same three"),
     Equivalent("urvm/dynamics/_aba_kernel.py", "const 1->0", "1", "iv1 = topo[1, 3]",
                "topo's universe row is zero and the vehicle's velocity index is 0: topo[0, 3] = topo[1, 3] = 0 "
                "(the iv1 of _forward, predict, mass_and_bias and body_forces)", count=4),
