@@ -60,3 +60,16 @@ def test_a_coupled_unstable_mode_is_split_off_by_partial_fractions():
     Kr, _ = reduce_controller(K, 1)
     for w in (0.01, 0.3, 1.0, 10.0):
         np.testing.assert_allclose(np.asarray(Kr(1j * w)).ravel(), [4.0 / (1j * w - 2.0)], rtol=1e-10)
+
+
+def test_the_coupling_counts_as_singular_relative_to_its_largest_singular_value():
+    """_split_coupling's docstring: ``I - X Y`` is singular when its smallest singular value is
+    below ``64 eps`` times its largest (at least 1): the singular values 1e6 and 1e-8 (1e-8 <
+    64 eps 1e6 = 1.4e-8) are refused although 1e-8 is far above 64 eps; 1e6 and 1e-6 are not."""
+    from urvm.control.hinf.reconstruction import _split_coupling
+
+    Y = np.eye(2)
+    with pytest.raises(SynthesisError, match="I - X Y is singular"):
+        _split_coupling(np.diag([1.0 - 1e6, 1.0 - 1e-8]), Y)
+    U, V, s = _split_coupling(np.diag([1.0 - 1e6, 1.0 - 1e-6]), Y)
+    np.testing.assert_allclose(U @ np.diag(s) @ V.T, np.diag([1e6, 1e-6]), rtol=1e-9, atol=1e-12)
