@@ -138,3 +138,16 @@ class StandInPD:
         e = m.eta
         return np.concatenate([-self.kp[:3] * (R.T @ e[:3]) - self.kd[:3] * m.nu[:3],
                                -self.kp[3:] * e[3:] - self.kd[3:] * m.nu[3:]])
+
+
+def leaf_numbers(tree, path: str = "", *, bools: bool = False):
+    """``(path, float)`` for every number of a nested dict/list tree (a metrics or summary
+    tree), paths as ``.key`` and ``[i]``; booleans only with ``bools``."""
+    if isinstance(tree, dict):
+        for key, value in tree.items():
+            yield from leaf_numbers(value, f"{path}.{key}", bools=bools)
+    elif isinstance(tree, (list, tuple)):
+        for i, value in enumerate(tree):
+            yield from leaf_numbers(value, f"{path}[{i}]", bools=bools)
+    elif isinstance(tree, (int, float)) and (bools or not isinstance(tree, bool)):
+        yield path, float(tree)

@@ -20,6 +20,8 @@ import json
 import warnings
 
 import pytest
+
+from tests.conftest import leaf_numbers
 import yaml
 
 from urvm.errors import ScenarioError
@@ -41,16 +43,9 @@ def small(**changes) -> dict:
     return data
 
 
-def numbers(tree, path=""):
+def numbers(tree):
     """Every number of a metrics tree, by its path."""
-    if isinstance(tree, dict):
-        for key, value in tree.items():
-            yield from numbers(value, f"{path}.{key}")
-    elif isinstance(tree, (list, tuple)):
-        for i, value in enumerate(tree):
-            yield from numbers(value, f"{path}[{i}]")
-    elif isinstance(tree, (int, float)) and not isinstance(tree, bool):
-        yield path, float(tree)
+    return leaf_numbers(tree)
 
 
 def assert_close_metrics(a: dict, b: dict, rel=1e-9, abs_=1e-12):

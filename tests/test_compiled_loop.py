@@ -19,6 +19,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from tests.conftest import leaf_numbers
+
 import urvm
 from urvm.actuators.thrusters import WrenchActuator
 from urvm.control.registry import make_controller
@@ -298,15 +300,8 @@ def test_run_scenario_engine_keyword(kernel):
     result_c, metrics_c = R.run_scenario(sc, "smc+hinf", engine="compiled")
     assert result_c.meta["engine"] == "compiled" and result_py.meta["engine"] == "python"
     assert_same_run(result_py, result_c)
-    def numbers(tree, path=""):
-        if isinstance(tree, dict):
-            for key, value in tree.items():
-                yield from numbers(value, f"{path}.{key}")
-        elif isinstance(tree, (list, tuple)):
-            for i, value in enumerate(tree):
-                yield from numbers(value, f"{path}[{i}]")
-        elif isinstance(tree, (int, float)):
-            yield path, float(tree)
+    def numbers(tree):
+        return leaf_numbers(tree, bools=True)
 
     compared = dict(numbers(metrics_c))
     for path, value in numbers(metrics_py):

@@ -13,20 +13,12 @@ import math
 import pytest
 
 from urvm.errors import ScenarioError
+from tests.conftest import leaf_numbers
 from urvm.studies.reproduce import reproduce
 
 SHORT = ["controllers=[none, smc, hinf]", "reference_controller=smc"]
 
 
-def _numbers(tree, path=""):
-    if isinstance(tree, dict):
-        for k, v in tree.items():
-            yield from _numbers(v, f"{path}/{k}")
-    elif isinstance(tree, (list, tuple)):
-        for i, v in enumerate(tree):
-            yield from _numbers(v, f"{path}[{i}]")
-    elif isinstance(tree, float):
-        yield path, tree
 
 
 @pytest.fixture(scope="module")
@@ -44,8 +36,8 @@ def test_each_run_says_which_loop_ran_it(both):
 
 
 def test_the_metrics_agree_to_1e9(both):
-    a = dict(_numbers({n: r["metrics"] for n, r in both["python"]["runs"].items()}))
-    b = dict(_numbers({n: r["metrics"] for n, r in both["compiled"]["runs"].items()}))
+    a = dict(leaf_numbers({n: r["metrics"] for n, r in both["python"]["runs"].items()}))
+    b = dict(leaf_numbers({n: r["metrics"] for n, r in both["compiled"]["runs"].items()}))
     assert a.keys() == b.keys() and len(a) > 50
     for key, x in a.items():
         y = b[key]
