@@ -151,3 +151,21 @@ def leaf_numbers(tree, path: str = "", *, bools: bool = False):
             yield from leaf_numbers(value, f"{path}[{i}]", bools=bools)
     elif isinstance(tree, (int, float)) and (bools or not isinstance(tree, bool)):
         yield path, float(tree)
+
+
+def need_campaign_extras():
+    """Skip unless the campaign extras (Dask, pandas, pyarrow) are installed."""
+    for module in ("distributed", "pandas", "pyarrow"):
+        pytest.importorskip(module)
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    """A running two-worker cluster the campaigns connect to by address (a user's scheduler),
+    one per test module."""
+    need_campaign_extras()
+    from distributed import Client, LocalCluster
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as lc:
+        with Client(lc) as client:
+            yield lc, client

@@ -16,6 +16,8 @@ import zlib
 
 import numpy as np
 import pytest
+
+from tests.conftest import need_campaign_extras
 import yaml
 
 from urvm.studies.campaign.spec import (
@@ -30,12 +32,6 @@ from urvm.studies.campaign.spec import (
 from urvm.errors import ScenarioError
 from urvm.sim.scenario import load_scenario
 
-
-
-def need_campaign_extras():
-    """Skip unless the campaign extras (Dask, pandas, pyarrow) are installed."""
-    for module in ("distributed", "pandas", "pyarrow"):
-        pytest.importorskip(module)
 
 
 def small(**changes) -> dict:
@@ -279,17 +275,6 @@ def test_one_and_two_workers_give_identical_metrics(two_worker_run, tmp_path):
     assert df1.attrs["workers"] == 1
     cols = ID_AND_PARAMS + metric_columns(df2)
     assert df1[cols].equals(df2[cols])
-
-
-@pytest.fixture(scope="module")
-def cluster():
-    """A running two-worker cluster that the campaigns connect to by address (as on a real cluster)."""
-    need_campaign_extras()
-    from distributed import Client, LocalCluster
-
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as lc:
-        with Client(lc) as client:
-            yield lc, client
 
 
 @pytest.mark.dask

@@ -28,11 +28,6 @@ from urvm.errors import ScenarioError
 from urvm.studies.campaign.spec import campaign_from_dict, campaign_to_dict, expand_runs, load_campaign
 
 
-def need_campaign_extras():
-    for module in ("distributed", "pandas", "pyarrow"):
-        pytest.importorskip(module)
-
-
 def small(**changes) -> dict:
     data = {"name": "engine", "scenario": "paper", "overrides": ["duration=2"], "controllers": ["smc", "smc+hinf"],
             "samples": 3, "seed": 7,
@@ -218,16 +213,6 @@ def _wrapped_factory(name, model, **kwargs):
 
 
 # ------------------------------------------------------------------------------ on a cluster
-@pytest.fixture(scope="module")
-def cluster():
-    need_campaign_extras()
-    from distributed import Client, LocalCluster
-
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as lc:
-        with Client(lc) as client:
-            yield lc, client
-
-
 @pytest.mark.dask
 def test_compiled_campaign_agrees_with_python_and_with_runs_alone(cluster, tmp_path):
     from urvm.studies.campaign.runner import flatten_metrics, run_campaign

@@ -51,16 +51,6 @@ def write_campaign(path: Path, **fields) -> Path:
     return path
 
 
-@pytest.fixture(scope="module")
-def cluster():
-    """A running two-worker cluster the campaigns connect to by address (a user's scheduler)."""
-    from distributed import Client, LocalCluster
-
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as lc:
-        with Client(lc) as client:
-            yield lc, client
-
-
 # ------------------------------------------------------------------------------ controllers
 def measurements(system, n=12):
     """Deterministic states near the neutral pose: moved and turned a little more each step."""
