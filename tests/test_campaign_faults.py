@@ -233,7 +233,11 @@ def running(tmp_path_factory):
     minutes (many runs); its pid, its folder and the sockets of its cluster once all are up."""
     need_proc()
     tmp = tmp_path_factory.mktemp("running")
-    file = write_campaign(tmp / "long.yaml", controllers=["none"], samples=400, overrides=["duration=5"],
+    # The reference engine and 600 s runs: most of a second of CPU per run, so 2000 runs keep two
+    # workers busy for far longer than this module takes (the compiled engine would finish 400
+    # short runs in seconds, before the tests below had looked at the campaign).
+    file = write_campaign(tmp / "long.yaml", controllers=["none"], samples=2000, overrides=["duration=600"],
+                          engine="python",
                           vary={"model_error.added_mass": {"distribution": "uniform", "low": 0.0, "high": 0.4}})
     out = tmp / "out"
     proc = subprocess.Popen([sys.executable, "-m", "urvm.cli", "campaign", str(file), "--out", str(out), "--workers",
@@ -276,6 +280,7 @@ def test_a_client_without_the_credentials_is_refused(running, cluster):
 
 def test_a_second_campaign_on_the_folder_in_use_fails_at_once(running):
     proc, file, out, _ = running
+    assert proc.poll() is None, f"the long campaign ended (exit {proc.returncode}) before this test"
     done = subprocess.run([sys.executable, "-m", "urvm.cli", "campaign", str(file), "--out", str(out), "--workers", "1",
                            "--quiet"], cwd=ROOT, env=ENV, capture_output=True, text=True, timeout=300)
     assert done.returncode == 2 and "Traceback" not in done.stderr, done.stderr
@@ -288,6 +293,7 @@ def test_the_cluster_dies_with_urvm_under_sigkill(running):
     from urvm.studies.campaign.results import lock_folder
 
     proc, _, out, _ = running
+    assert proc.poll() is None, f"the long campaign ended (exit {proc.returncode}) before this test"
     children = descendants(proc.pid)
     assert len(children) >= 2
     proc.send_signal(signal.SIGKILL)
