@@ -2,7 +2,7 @@
 
 Run it (not part of CI, nor of ``python -m benchmarks``)::
 
-    python -m benchmarks.mutation                         # every module of MODULES, 20 sampled mutants each
+    python -m benchmarks.mutation --workers 2             # every module of MODULES, PLAN's share of each: about an hour
     python -m benchmarks.mutation --module urvm/sim/metrics.py --sample 0   # one module, every mutant
     python -m benchmarks.mutation --list urvm/control/smc.py              # the mutants, not run
 
@@ -95,6 +95,33 @@ MODULES: dict[str, tuple[str, ...]] = {
                                      "-k", "not batch and not reduces_the_station_keeping"),
 }
 KERNELS = ("urvm/control/_smc_kernel.py", "urvm/dynamics/_aba_kernel.py")
+
+# The default run (no ``--sample``): how many mutants of each module, so that every module of
+# MODULES is run in about an hour on two cores (``--workers 2``). Each figure is the module's
+# mutants times its cost per mutant as measured on this project's runs (docs/develop.md): the
+# cheap modules run whole, the costly ones (the H-infinity runtime and synthesis, 13-15 s a
+# mutant; the interpreted kernels, 1555 mutants of the ABA) as seeded samples. 0: every mutant.
+PLAN: dict[str, int] = {
+    "urvm/sim/metrics.py": 0,                     # 138 x 2 s
+    "urvm/studies/validation/metrics.py": 0,      # 63 x 4 s
+    "urvm/control/combined.py": 0,                # 57 x 5 s
+    "urvm/control/smc.py": 60,                    # of 271, 5 s
+    "urvm/dynamics/plant.py": 50,                 # of 153, 6 s
+    "urvm/dynamics/hydro_table.py": 50,           # of 182, 6 s
+    "urvm/sim/simulator.py": 50,                  # of 188, 6 s
+    "urvm/dynamics/articulated.py": 80,           # of 196, 6 s
+    "urvm/hydro/geometry.py": 80,                 # of 450, 6 s
+    "urvm/control/hinf/controller.py": 40,        # of 142, 13 s
+    "urvm/control/hinf/mixed_sensitivity.py": 30,  # of 215, 13 s
+    "urvm/control/hinf/partition.py": 30,         # of 137, 9 s
+    "urvm/control/hinf/reconstruction.py": 30,    # of 266, 13 s
+    "urvm/control/hinf/lmis.py": 15,              # of 218, about 15 s
+    "urvm/control/hinf/synthesis.py": 15,         # of 132, about 15 s
+    "urvm/control/hinf/riccati.py": 15,           # of 209, about 15 s
+    "urvm/control/hinf/norms.py": 15,             # of 117, about 15 s
+    "urvm/control/_smc_kernel.py": 50,            # of 216, 3-4 s interpreted
+    "urvm/dynamics/_aba_kernel.py": 80,           # of 1555, 3-4 s interpreted
+}
 
 # Surviving mutants that cannot change any result, with why. An entry names its mutant by what
 # does not move when lines are added above it: the module, the operator, the mutated expression
@@ -875,7 +902,8 @@ def table_from_logs(paths, seed: int = 18) -> str:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m benchmarks.mutation", description=__doc__.splitlines()[0])
     parser.add_argument("--module", action="append", help="a module path (repeatable); default: all of MODULES")
-    parser.add_argument("--sample", type=int, default=20, help="mutants per module (0: every mutant)")
+    parser.add_argument("--sample", type=int, default=None,
+                        help="mutants per module (0: every mutant); default: PLAN's figure for each module")
     parser.add_argument("--seed", type=int, default=18)
     parser.add_argument("--only", type=str, default=None, help="comma-separated mutant indices (one --module)")
     parser.add_argument("--tests", nargs="+", default=None,
@@ -916,7 +944,8 @@ def main(argv=None) -> int:
     workdir.mkdir(parents=True, exist_ok=True)
     rows, survivors = [], []
     for path in modules:
-        result = run_module_parallel(path, args.workers, sample=args.sample, seed=args.seed, workdir=workdir, only=only,
+        sample = args.sample if args.sample is not None else PLAN.get(path, 20)
+        result = run_module_parallel(path, args.workers, sample=sample, seed=args.seed, workdir=workdir, only=only,
                                      tests=args.tests, log=lambda s: print(s, flush=True), order=not args.no_order,
                                      run_unreached=args.run_unreached)
         row = result.row()

@@ -26,3 +26,14 @@ def test_an_entry_is_found_again_after_lines_move(tmp_path, monkeypatch):
     after = [m for m in mutants_of("m.py") if entry.matches(m)]
     assert [m.line for m in before] == [2] and [m.line for m in after] == [5]
     assert len(EQUIVALENTS) > 0
+
+
+def test_the_default_plan_names_every_module_and_no_more_mutants_than_it_has():
+    # The default run (no --sample) takes PLAN's figure for each module of MODULES: a module added
+    # to MODULES without a figure would silently get another share, a figure above the module's
+    # count would promise a sample that is really the whole module.
+    from benchmarks.mutation import MODULES, PLAN
+
+    assert set(PLAN) == set(MODULES)
+    for path, n in PLAN.items():
+        assert n >= 0 and n < len(mutants_of(path)), (path, n)
