@@ -91,7 +91,7 @@ MODULES: dict[str, tuple[str, ...]] = {
     # the feedforward mode is held by tests/test_feedforward.py; the batch test and the closed-loop
     # run take minutes with the kernels interpreted (NUMBA_DISABLE_JIT)
     "urvm/dynamics/_aba_kernel.py": ("tests/test_articulated.py", "tests/test_feedforward.py",
-                                     "tests/test_mutation_kills_articulated.py",
+                                     "tests/test_mutation_kills_articulated.py", "tests/test_mutation_kills_kernel.py",
                                      "-k", "not batch and not reduces_the_station_keeping"),
 }
 KERNELS = ("urvm/control/_smc_kernel.py", "urvm/dynamics/_aba_kernel.py")
@@ -218,6 +218,10 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
     Equivalent("urvm/dynamics/_aba_kernel.py", "const 1->0", "1", "iv1 = topo[1, 3]",
                "topo's universe row is zero and the vehicle's velocity index is 0: topo[0, 3] = topo[1, 3] = 0 "
                "(the iv1 of _forward, predict, mass_and_bias and body_forces)", count=4),
+    Equivalent("urvm/dynamics/_aba_kernel.py", "const 1->0", "1", "S, m = vecs[0], vecs[1]",
+               "body_forces' S (the joint loop's motion subspace) and m (the welded slots' bias, all six "
+               "entries written by _slot_bias before they are read) are never live at once, and _pass1 "
+               "leaves both unused: one scratch vector serves both"),
     Equivalent("urvm/control/hinf/controller.py", "Add->Sub", "e[3:] + np.pi", "e[3:] + np.pi",
                "(e - pi) mod 2 pi = (e + pi) mod 2 pi: the same wrapped angle"),
     Equivalent("urvm/control/combined.py", "Gt->GtE", "abs(ratio - k) > 1e-09 * ratio", "if k < 1 or abs(ratio - k)",
