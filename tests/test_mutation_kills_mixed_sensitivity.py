@@ -7,7 +7,10 @@ properties its construction must keep, written for the mutants that survived the
   Control*, 2nd ed., section 3.8, depends on the weights only through their values).
 * Properness of ``w_r G`` is a property of the functions, so it cannot depend on the units of
   ``G``: ``G`` scaled by 1e-12 is refused exactly as ``G`` is when ``w_r = s^2/10`` makes
-  ``w_r G`` improper (a first-order ``G`` with ``C B != 0``).
+  ``w_r G`` improper (a first-order ``G`` with ``C B != 0``). Nor on how fast ``G`` is: the
+  coefficient of ``s`` in ``(s^2/10) G`` is ``C B / 10``, which has no ``A`` in it, so a lag
+  ``a/(s + a)`` is refused at every bandwidth ``a`` (1e-3 to 1e12 rad/s), and the second-order
+  ``a^2/(s^2 + a s + a^2)`` (relative degree 2) accepted at every one.
 """
 
 from __future__ import annotations
@@ -52,6 +55,25 @@ def test_properness_of_w_r_g_does_not_depend_on_the_units_of_g(scale):
     P = mixed_sensitivity_plant(_plant(scale, order=2), control.tf([10.0, 100.0], [1000.0, 1.0]), w_r)
     assert P.ninputs == 4 and P.noutputs == 6
 
+
+
+@pytest.mark.parametrize("a", [1e-3, 1.0, 1e6, 1e12])
+def test_properness_of_w_r_g_does_not_depend_on_the_bandwidth_of_g(a):
+    # _weighted_plant's docstring: s^2 G = C A^2 (sI - A)^-1 B + s C B + C A B + s^2 D. The s^1
+    # coefficient of w_r G = s^2 G / 10 is C B / 10 = a / 10 for the lag a/(s + a): never zero, so
+    # w_r G is improper at every bandwidth; a cancellation is judged against the size of the terms
+    # that make that coefficient (|q_2| ||C|| ||A^0|| ||B||), not against the size of A.
+    w_r = control.tf([1.0, 0.0, 0.0], [10.0])  # s^2 / 10, the paper's Eq. 15
+    w_p = control.tf([10.0, 100.0], [1000.0, 1.0])
+    lag = control.ss(-a * np.eye(2), a * np.eye(2), np.eye(2), np.zeros((2, 2)))
+    with pytest.raises(ControllerError, match="w_r \\* G is improper: the coefficient of s\\^1"):
+        mixed_sensitivity_plant(lag, w_p, w_r)
+    # a^2 / (s^2 + a s + a^2) per axis: C B = 0 and D = 0 exactly, so w_r G is proper at every a
+    A = np.kron(np.eye(2), np.array([[0.0, 1.0], [-a * a, -a]]))
+    B = np.kron(np.eye(2), np.array([[0.0], [a * a]]))
+    C = np.kron(np.eye(2), np.array([[1.0, 0.0]]))
+    P = mixed_sensitivity_plant(control.ss(A, B, C, np.zeros((2, 2))), w_p, w_r)
+    assert P.ninputs == 4 and P.noutputs == 6
 
 def _fossen_restoring(eta, W, B, r_g, r_b):
     """Fossen (2011), *Handbook of Marine Craft Hydrodynamics and Motion Control*, Eq. 4.6: the
