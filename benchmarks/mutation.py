@@ -240,6 +240,9 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
                "the SVD fallback of a symmetric positive semi-definite D gives its largest eigenvalue too: only the speed differs"),
     Equivalent("urvm/control/hinf/mixed_sensitivity.py", "Mult->Div", "z_g * W", "z_g * W - z_b * B",
                "z_g = 0 in the test model: z_g W = z_g / W = 0"),
+    Equivalent("urvm/control/hinf/mixed_sensitivity.py", "const 1->0", "1", "if den.size == 1:",
+               "only the static-gain shortcut goes (a denominator of no entry is refused before): python-control's "
+               "ss of a constant num/den is the same empty A (0, 0), B (0, 1), C (1, 0) and D = num/den"),
     Equivalent("urvm/control/combined.py", "AugAdd->Sub", "self._k += 1", "self._k += 1",
                "counting down samples the outer loop at k = 0, -N, -2N...: Python's % makes that every N steps too "
                "(both forms, the wrench and the set-point one)", count=2),

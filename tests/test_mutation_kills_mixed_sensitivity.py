@@ -11,6 +11,10 @@ properties its construction must keep, written for the mutants that survived the
   coefficient of ``s`` in ``(s^2/10) G`` is ``C B / 10``, which has no ``A`` in it, so a lag
   ``a/(s + a)`` is refused at every bandwidth ``a`` (1e-3 to 1e12 rad/s), and the second-order
   ``a^2/(s^2 + a s + a^2)`` (relative degree 2) accepted at every one.
+* The weighted channel is what Eq. 8-9 say it is: ``z2 = w_r G u``, so the ``z2 <- u`` block of
+  ``P(j w)`` is ``w_r(j w) G(j w)`` for any ``w_r`` that makes ``w_r G`` proper, a weight whose
+  coefficients are exactly 1 (``1``, ``s^2``, ``s^2 + s + 1``) included; ``G(j w)`` from
+  python-control's frequency response and ``w_r(j w)`` from ``numpy.polyval``.
 """
 
 from __future__ import annotations
@@ -74,6 +78,20 @@ def test_properness_of_w_r_g_does_not_depend_on_the_bandwidth_of_g(a):
     C = np.kron(np.eye(2), np.array([[1.0, 0.0]]))
     P = mixed_sensitivity_plant(control.ss(A, B, C, np.zeros((2, 2))), w_p, w_r)
     assert P.ninputs == 4 and P.noutputs == 6
+
+
+@pytest.mark.parametrize("num_r, den_r", [([1.0], [1.0]), ([1.0, 0.0, 0.0], [1.0]), ([1.0, 1.0, 1.0], [1.0]),
+                                          ([1.0, 0.0, 0.0], [0.01, 1.0]), ([3.0], [1.0])])
+def test_the_weighted_channel_is_w_r_times_g(num_r, den_r):
+    G = _plant(order=2)  # relative degree 2 per axis: w_r G proper for these w_r
+    w_p = control.tf([10.0, 100.0], [1000.0, 1.0])
+    P = mixed_sensitivity_plant(G, w_p, control.tf(num_r, den_r))
+    for w in (0.05, 0.7, 3.0, 40.0):
+        s = 1j * w
+        expected = np.polyval(num_r, s) / np.polyval(den_r, s) * np.asarray(G(s))
+        got = np.asarray(P(s))[2:4, 2:4]  # outputs [z1; z2; e], inputs [r; u]: the z2 <- u block
+        # rtol 1e-9: a few products of O(1) matrices and a 2 x 2 solve per frequency
+        np.testing.assert_allclose(got, expected, rtol=1e-9, atol=1e-12 * np.abs(expected).max())
 
 def _fossen_restoring(eta, W, B, r_g, r_b):
     """Fossen (2011), *Handbook of Marine Craft Hydrodynamics and Motion Control*, Eq. 4.6: the
