@@ -126,3 +126,28 @@ def test_the_compiled_plant_equals_the_reference_engine_with_a_prismatic_joint(t
         assert _rel(system.junction_wrenches(q, v, qdd_ref), reference.junction_wrenches(q, v, qdd_ref)) < TOL
         qdd, _ = predictor.predict(q, v, tau)
         assert _rel(qdd, qdd_ref) < TOL
+
+
+def test_a_body_without_inertia_along_its_axis_is_an_error_in_the_hybrid_mode_too(tmp_path):
+    """predict's contract: False (a SimulationError) when an articulated inertia is not positive
+    definite. A carriage with no rigid inertia and no added mass moves no inertia along its slide
+    (``D_i = S^T I_i^A S = 0``, exactly). A zero pivot below another joint would also reach that
+    joint's pivot test as a NaN, and in the forward mode the vehicle's solve; but the slide hangs
+    from the vehicle and, in the hybrid mode, the vehicle's acceleration is given and nothing is
+    solved at the root: the slide's own pivot test is the only one that can refuse it
+    (tests/test_articulated.py has the forward-mode case)."""
+    from urvm.errors import SimulationError
+
+    system = _slide_system(tmp_path, wrist=False, behind_an_arm=False)
+    predictor = articulated.CouplingPredictor(system)
+    n = system.model.njoints - 1
+    assert predictor._args[0][n, 0] == 1  # the slide's parent is the vehicle
+    q, v = system.neutral(), np.zeros(system.nv)
+    qdd, _ = predictor.predict_hybrid(q, v, np.zeros(6), np.zeros(system.nv - 6))
+    assert np.all(np.isfinite(qdd))  # with its inertia, the slide is solved
+    predictor._args[3][n] = 0.0  # the carriage: no rigid inertia ...
+    predictor._args[4][n] = 0.0  # ... and no added mass
+    with pytest.raises(SimulationError, match="not positive definite"):
+        predictor.predict_hybrid(q, v, np.zeros(6), np.zeros(system.nv - 6))
+    with pytest.raises(SimulationError, match="not positive definite"):
+        predictor.predict(q, v, np.zeros(system.nv))
