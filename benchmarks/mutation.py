@@ -83,7 +83,8 @@ MODULES: dict[str, tuple[str, ...]] = {
     **{f"urvm/control/hinf/{name}.py": ("tests/test_hinf_lmi.py", "tests/test_hinf_fast.py",
                                         "tests/test_mutation_kills_hinf_design.py",
                                         "tests/test_mutation_kills_hinf_partition.py",
-                                        "tests/test_mutation_kills_hinf_reduction.py")
+                                        "tests/test_mutation_kills_hinf_reduction.py",
+                                        "tests/test_mutation_kills_reconstruction.py")
        for name in ("partition", "lmis", "reconstruction", "synthesis", "riccati", "norms")},
     # the kernels: held equal to their reference implementations
     "urvm/control/_smc_kernel.py": ("tests/test_smc.py::test_compiled_step_equals_the_reference_step",
@@ -126,6 +127,9 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
       for op, before in (("const 1->0", "1"), ("Gt->GtE", "len(t) > 1"))),
     Equivalent("urvm/control/hinf/reconstruction.py", "Lt->LtE", "lam2 < 0", "if Bh is None or not lam2 < 0",
                "< and <= differ only at a largest eigenvalue of exactly 0.0, a float no filter half hits"),
+    Equivalent("urvm/control/hinf/reconstruction.py", "Gt->GtE", "t.value > 0", "if t.value is None or not t.value > 0",
+               "> and >= differ only at an optimal margin of exactly 0.0, a float no interior-point solution "
+               "is (a margin whose optimum is 0 comes out about +-1e-9)"),
     Equivalent("urvm/control/hinf/reconstruction.py", "const 1.0->-1.0", "1.0", "Si = 1.0 / sv[:r]",
                "Si enters only as Si[:, None] * Mm * Si[None, :]: its sign squares away"),
     Equivalent("urvm/control/hinf/reconstruction.py", "const True->False", "True", "np.linalg.pinv(LPL, rcond=1e-14, hermitian=True)",
