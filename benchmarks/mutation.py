@@ -127,9 +127,14 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
       for op, before in (("const 1->0", "1"), ("Gt->GtE", "len(t) > 1"))),
     Equivalent("urvm/control/hinf/reconstruction.py", "Lt->LtE", "lam2 < 0", "if Bh is None or not lam2 < 0",
                "< and <= differ only at a largest eigenvalue of exactly 0.0, a float no filter half hits"),
+    Equivalent("urvm/control/hinf/reconstruction.py", "const 2.0->-2.0", "2.0", "for f in (1.2, 2.0, 5.0, 20.0, 100.0):",
+               "the tried mu are a heuristic set whose every result is checked: any mu > mu_min solves the LMI "
+               "(Iwasaki & Skelton 1994), so the four left still give a solution, and the -2 mu_ref one is kept only "
+               "if its checked lam is lower; a Theta with lam < 0 either way, only which one (its margin moves by "
+               "0.1 to 0.9 % on the state-feedback half of Scherer et al.'s Example 7, not at all on the filter half)"),
     Equivalent("urvm/control/hinf/reconstruction.py", "Gt->GtE", "t.value > 0", "if t.value is None or not t.value > 0",
                "> and >= differ only at an optimal margin of exactly 0.0, a float no interior-point solution "
-               "is (a margin whose optimum is 0 comes out about +-1e-9)"),
+               "is (an integrator unseen by y, whose optimal margin is 0, gives t = -2e-10)"),
     Equivalent("urvm/control/hinf/reconstruction.py", "const 1.0->-1.0", "1.0", "Si = 1.0 / sv[:r]",
                "Si enters only as Si[:, None] * Mm * Si[None, :]: its sign squares away"),
     Equivalent("urvm/control/hinf/reconstruction.py", "const True->False", "True", "np.linalg.pinv(LPL, rcond=1e-14, hermitian=True)",

@@ -1,6 +1,7 @@
 """The H-infinity controller's realization from the LMI solution X, Y
-(urvm.control.hinf.reconstruction): the explicit Iwasaki-Skelton route and the SDP fallback,
-written for the mutants that survived the suite (docs/develop.md, "Mutation testing").
+(urvm.control.hinf.reconstruction): the explicit Iwasaki-Skelton route, the SDP fallback and, at
+the end, reduce_controller at full order; written for the mutants that survived the suite
+(docs/develop.md, "Mutation testing").
 
 Both routes return ``(Ahat, Bhat, Chat, Dhat)`` for which the two halves of the
 change-of-variables LMI (``_half_matrices``: H1, the state-feedback half in Y, and H2, the filter
@@ -32,6 +33,7 @@ import numpy as np
 import pytest
 import scipy.linalg as sla
 
+from urvm.control.hinf import reduce_controller
 from urvm.control.hinf.partition import _Plant
 from urvm.control.hinf.reconstruction import (
     _controller_variables_explicit, _controller_variables_sdp, _explicit_theta, _half_matrices, _recover_controller,
@@ -206,3 +208,22 @@ def test_the_explicit_theta_does_not_depend_on_the_units_of_the_control():
     for lam, cTheta in results[::2]:
         np.testing.assert_allclose(lam, results[1][0], rtol=1e-3)
         np.testing.assert_allclose(cTheta, results[1][1], rtol=1e-3, atol=1e-3 * np.abs(results[1][1]).max())
+
+
+# ------------------------------------------------------------------ reduce_controller at full order
+
+@pytest.mark.parametrize("poles", [(-1.0,), (-1.0, 2.0), (2.0,), (2.0, 3.0)])
+def test_reducing_to_the_full_order_keeps_the_controller(poles):
+    """Balanced truncation that keeps every state of a minimal controller is a similarity
+    transform of its stable part, the unstable part kept whole: the transfer function is
+    unchanged (the truncation error bound, twice the sum of the discarded Hankel singular
+    values, is 0; Zhou, Doyle & Glover 1996, chapter 7). K = sum 1/(s - p_i) + 0.5, with one
+    stable state, a stable and an unstable one, or only unstable ones (no stable part at all).
+    Round-off only: 1e-10 relative."""
+    n = len(poles)
+    K = control.ss(np.diag(poles), np.ones((n, 1)), np.ones((1, n)), [[0.5]])
+    Kr, _ = reduce_controller(K, n)
+    assert Kr.nstates == n
+    for w in (0.01, 0.3, 1.0, 10.0):
+        expected = sum(1.0 / (1j * w - a) for a in poles) + 0.5
+        np.testing.assert_allclose(complex(np.asarray(Kr(1j * w)).ravel()[0]), expected, rtol=1e-10)
