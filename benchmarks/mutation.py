@@ -132,6 +132,15 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
                "(Iwasaki & Skelton 1994), so the four left still give a solution, and the -2 mu_ref one is kept only "
                "if its checked lam is lower; a Theta with lam < 0 either way, only which one (its margin moves by "
                "0.1 to 0.9 % on the state-feedback half of Scherer et al.'s Example 7, not at all on the filter half)"),
+    Equivalent("urvm/control/hinf/reconstruction.py", "Lt->LtE", "lam < best_lam", "if lam < best_lam:",
+               "< and <= differ only at an exact tie of two candidates' checked lam: either Theta then has the same "
+               "margin (the later, larger mu is kept instead of the first), so the same lam < 0 comes out"),
+    Equivalent("urvm/control/hinf/reconstruction.py", "const 0->1", "0", "cons = [H1 << -t * np.eye(H1.shape[0])",
+               "H1 and H2 are square (cp.bmat of symmetric blocks): shape[1] is shape[0]", count=2, at="0]), "),
+    Equivalent("urvm/control/hinf/reconstruction.py", "Lt->LtE", "n_s < n", "if n_s < n:",
+               "for a stable K (n_s = n) the branch runs with empty unstable blocks: Q is n x 0 and V = Z, the "
+               "orthogonal Schur basis, and balanced truncation of Z'AZ gives the same reduced transfer function "
+               "(balanced truncation depends on the transfer function, not on the realization it starts from)"),
     Equivalent("urvm/control/hinf/reconstruction.py", "Gt->GtE", "t.value > 0", "if t.value is None or not t.value > 0",
                "> and >= differ only at an optimal margin of exactly 0.0, a float no interior-point solution "
                "is (an integrator unseen by y, whose optimal margin is 0, gives t = -2e-10)"),

@@ -163,16 +163,19 @@ def test_a_level_below_the_unmeasured_feedthrough_is_refused_by_both_routes(g):
         _controller_variables_sdp(p, X_OK, Y_OK, g, _log())
 
 
-def test_an_x_that_fails_the_filter_half_is_refused_by_both_routes():
-    """X = [[5, 2], [2, 1]] is positive definite, but (X A)_22 = 2 - 1 = 1 > 0 and x2 is not
-    measured (C2 e2 = 0): H2's (x2, x2) entry is 2 for every Bhat, so the filter half is
-    infeasible while Y = I still satisfies the state-feedback half. The explicit route names the
-    filter half; the SDP finds no strict solution."""
+@pytest.mark.parametrize("x12", [2.0, 1.1])
+def test_an_x_that_fails_the_filter_half_is_refused_by_both_routes(x12):
+    """X = [[5, x12], [x12, 1]] is positive definite, but (X A)_22 = x12 - 1 > 0 and x2 is not
+    measured (C2 e2 = 0): H2's (x2, x2) entry is 2 (x12 - 1) for every Bhat, so the filter half
+    is infeasible (its largest eigenvalue at least 2 and 0.2) while Y = I still satisfies the
+    state-feedback half. The explicit route names the filter half; the SDP finds no strict
+    solution."""
     p, g = _plant(), 2.5
-    X = np.array([[5.0, 2.0], [2.0, 1.0]])
-    assert np.linalg.eigvalsh(X).min() > 0 and (X @ p.A)[1, 1] == 1.0
+    X = np.array([[5.0, x12], [x12, 1.0]])
+    assert np.linalg.eigvalsh(X).min() > 0
+    np.testing.assert_allclose((X @ p.A)[1, 1], x12 - 1.0, rtol=1e-12)
     proj = _projections(p, X, Y_OK, g)
-    assert max(proj[:3]) < 0 < proj[3]  # H1 feasible, H2 infeasible only on null(Lambda2)
+    assert max(proj[:3]) < 0 < 2.0 * (x12 - 1.0) <= proj[3] * (1 + 1e-12)  # H2 fails only on null(Lambda2)
     with pytest.raises(SynthesisError, match="the filter half has no explicit solution"):
         _controller_variables_explicit(p, X, Y_OK, g)
     with pytest.raises(SynthesisError, match="no strict solution"):
@@ -186,14 +189,14 @@ def test_the_explicit_theta_does_not_depend_on_the_units_of_the_control():
     decides the margin. Measuring u in other units (B2, D12 -> c B2, c D12, so Gamma -> c
     Gamma) maps every solution Theta of the LMI to Theta / c with the same left-hand side; the
     Iwasaki-Skelton formula does the same when mu scales as 1/c^2 (Phi = (mu Gam Gam' - Psi)^-1
-    unchanged). So the largest eigenvalue and c Theta must not depend on c, over six decades of
-    c. Tolerance 1e-3 relative: the margin is only about 3e-10 |Psi|, and eigvalsh's worst-case
+    unchanged). So the largest eigenvalue and c Theta must not depend on c, over fourteen
+    decades of c (the rank of Gamma, too, is judged relative to its largest singular value). Tolerance 1e-3 relative: the margin is only about 3e-10 |Psi|, and eigvalsh's worst-case
     round-off (eps |Psi|, 1e-15) is 3e-6 of it (the three agree to 1e-11 here); a floor on mu
     that does not scale as 1/c^2 moves the margin by a factor of order c."""
     X = Y = np.eye(2)
     g = 5.0
     results = []
-    for c in (1e-3, 1.0, 1e3):
+    for c in (1e-7, 1e-3, 1.0, 1e3, 1e7):
         p = _Plant(A=np.diag([-1.0, 0.0]), B1=np.array([[1.0], [0.0]]), B2=c * np.array([[1.0], [1.0]]),
                    C1=np.array([[1.0, 0.0], [0.0, 0.0]]), C2=np.array([[1.0, 0.0]]), D11=Z((2, 1)),
                    D12=c * np.array([[0.0], [1.0]]), D21=np.array([[1.0]]), D22=Z((1, 1)))
@@ -205,9 +208,9 @@ def test_the_explicit_theta_does_not_depend_on_the_units_of_the_control():
         np.testing.assert_allclose(float(np.linalg.eigvalsh(Psi1 + GTL + GTL.T).max()), lam, rtol=1e-9)
         assert lam < 0
         results.append((lam, c * Theta))
-    for lam, cTheta in results[::2]:
-        np.testing.assert_allclose(lam, results[1][0], rtol=1e-3)
-        np.testing.assert_allclose(cTheta, results[1][1], rtol=1e-3, atol=1e-3 * np.abs(results[1][1]).max())
+    for lam, cTheta in results[:2] + results[3:]:
+        np.testing.assert_allclose(lam, results[2][0], rtol=1e-3)
+        np.testing.assert_allclose(cTheta, results[2][1], rtol=1e-3, atol=1e-3 * np.abs(results[2][1]).max())
 
 
 # ------------------------------------------------------------------ reduce_controller at full order
