@@ -190,8 +190,9 @@ def test_the_explicit_theta_does_not_depend_on_the_units_of_the_control():
     Gamma) maps every solution Theta of the LMI to Theta / c with the same left-hand side; the
     Iwasaki-Skelton formula does the same when mu scales as 1/c^2 (Phi = (mu Gam Gam' - Psi)^-1
     unchanged). So the largest eigenvalue and c Theta must not depend on c, over fourteen
-    decades of c (the rank of Gamma, too, is judged relative to its largest singular value). Tolerance 1e-3 relative: the margin is only about 3e-10 |Psi|, and eigvalsh's worst-case
-    round-off (eps |Psi|, 1e-15) is 3e-6 of it (the three agree to 1e-11 here); a floor on mu
+    decades of c (the rank of Gamma, too, is judged relative to its largest singular value).
+    Tolerance 1e-3 relative: the margin is only about 3e-10 |Psi|, and eigvalsh's worst-case
+    round-off (eps |Psi|, 1e-15) is 3e-6 of it (the five agree to 1e-11 here); a floor on mu
     that does not scale as 1/c^2 moves the margin by a factor of order c."""
     X = Y = np.eye(2)
     g = 5.0
