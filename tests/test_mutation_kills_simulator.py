@@ -127,3 +127,120 @@ def test_progress_is_reported_about_a_hundred_times_and_ends_at_the_duration():
     assert calls[-1] == (0.5, 0.5)
     times = [t for t, _ in calls]
     assert times == sorted(times) and all(d == 0.5 for _, d in calls)
+
+
+def _box():
+    import urvm
+    from tests.conftest import DATA
+
+    return urvm.load_system(vehicle=DATA / "box_vehicle.urdf")
+
+
+def _result_nbytes(res) -> int:
+    return sum(getattr(res, name).nbytes for name in ("t", "q", "v", "tau_joint", "wrench_cmd", "wrench_body",
+                                                      "actuator_state", "junction_wrenches"))
+
+
+def test_the_run_size_estimate_is_the_bytes_the_result_holds(box_arm_system, monkeypatch):
+    # result_bytes's docstring: the float64 arrays of a Result. The independent count is the
+    # result of a real run, summed array by array (numpy's nbytes): 0.1 s at 0.01 s, every 3rd of
+    # the 10 steps kept (k = 0, 3, 6, 9: 4 samples), the test vehicle with its two-link arm (one
+    # arm, 2 joints: a junction wrench and joint torques in every sample).
+    from urvm.sim.simulator import check_run_size, max_run_bytes, result_bytes, simulate
+
+    monkeypatch.delenv("URVM_MAX_RUN_GIB", raising=False)
+    assert max_run_bytes() == 2 * 1024**3  # the docstring's default, 2 GiB
+    res = simulate(box_arm_system, 0.1, dt=0.01, record_every=3)
+    assert len(res.t) == 4
+    need = _result_nbytes(res)
+    assert result_bytes(4, box_arm_system, res.actuator_state.shape[1]) == need
+    # the limit is inclusive and the estimate is made before the run: a limit of exactly the
+    # result's bytes lets it run, one byte less refuses it (need / 2**30 is exact in binary)
+    monkeypatch.setenv("URVM_MAX_RUN_GIB", repr(need / 2**30))
+    assert max_run_bytes() == need
+    assert check_run_size(box_arm_system, 0.1, 0.01, 3) == 10
+    monkeypatch.setenv("URVM_MAX_RUN_GIB", repr((need - 1) / 2**30))
+    with pytest.raises(SimulationError, match="above the limit"):
+        check_run_size(box_arm_system, 0.1, 0.01, 3)
+
+
+def test_the_measurement_is_the_state_read_in_the_controllers_coordinates():
+    # Measurement's contract: eta = (x, y, z, roll, pitch, yaw) in the NED world and nu the six
+    # body velocities, v[:6]. The independent reading of the orientation is Pinocchio's
+    # matrixToRpy of the quaternion's rotation (R = Rz(yaw) Ry(pitch) Rx(roll), the same ZYX
+    # convention), 1e-12 rad (round-off of two routes through atan2).
+    import pinocchio as pin
+
+    from urvm.sim.simulator import measure
+
+    rpy = np.array([0.3, -0.4, 2.0])
+    quat = pin.Quaternion(pin.rpy.rpyToMatrix(rpy))
+    q = np.r_[1.0, -2.0, 3.5, quat.coeffs(), 0.7, -0.1]
+    v = np.arange(1.0, 9.0)  # six body velocities and two joint speeds
+    m = measure(0.25, q, v, np.array([1.0, 2.0]))
+    np.testing.assert_allclose(m.eta, np.r_[1.0, -2.0, 3.5, pin.rpy.matrixToRpy(quat.matrix())], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(m.eta[3:], rpy, rtol=0, atol=1e-12)
+    assert m.nu.shape == (6,)
+    np.testing.assert_array_equal(m.nu, v[:6])
+    assert m.t == 0.25 and m.q is q and m.v is v
+
+
+@pytest.mark.parametrize("command, what", [
+    (lambda t: np.array([1.0, 0, np.nan, 0, 0, 0]), "nan"),
+    (lambda t: np.array([1.0, 0, 0, 0, np.inf, 0]), "inf"),
+    (lambda t: np.zeros(5), "5 values"),
+    (lambda t: np.zeros(7), "7 values"),
+])
+def test_a_command_that_is_not_six_finite_numbers_stops_the_run(command, what):
+    # the loop's own check of every command (a callable wrench_cmd, as a controller's output, is
+    # not checked before the run): a NaN, an infinity or a wrong length stops it at t = 0
+    from urvm.sim.simulator import simulate
+
+    with pytest.raises(SimulationError, match="is not six finite numbers") as info:
+        simulate(_box(), 0.1, dt=0.01, wrench_cmd=command)
+    assert info.value.time == 0.0
+
+
+def test_progress_is_called_every_hundredth_of_the_steps_from_the_start():
+    # 200 steps of 0.0025 s: the docstring's "about a hundred times" is every 200 // 100 = 2
+    # steps, from the first (k = 0, 2, ..., 198: t = 0, 0.005, ..., 0.495), then (0.5, 0.5)
+    from urvm.sim.simulator import simulate
+
+    calls = []
+    simulate(_box(), 0.5, dt=0.0025, progress=lambda t, d: calls.append((t, d)))
+    assert len(calls) == 101
+    np.testing.assert_allclose([t for t, _ in calls[:-1]], 0.005 * np.arange(100), rtol=0, atol=1e-12)
+    assert calls[-1] == (0.5, 0.5)
+
+
+class _NamedController(_CountingController):
+    name = "counting-for-the-note"
+
+
+def test_a_run_the_compiled_engine_cannot_take_runs_on_the_python_loop_with_a_note():
+    # simulate's docstring (engine): a simulation the compiled engine cannot run (a controller
+    # it does not know, a disturbance given as a function) runs on this loop, with a
+    # RuntimeWarning naming the controller ("none" without one) and the reason, also kept in
+    # meta["engine_note"]; the run is the python engine's, bit for bit. No kernel is compiled.
+    from urvm.sim import compiled
+    from urvm.sim.simulator import simulate
+
+    system = _box()
+    reason = compiled.unsupported(system, controller=_NamedController(0.01))
+    assert reason
+    with pytest.warns(RuntimeWarning, match=f"cannot run controller counting-for-the-note \\({reason}\\)"):
+        fell_back = simulate(system, 0.05, dt=0.01, controller=_NamedController(0.01), engine="compiled")
+    python = simulate(system, 0.05, dt=0.01, controller=_NamedController(0.01))
+    assert fell_back.meta["engine"] == "python" and "engine_note" not in python.meta
+    assert fell_back.meta["engine_note"] == (f"the compiled engine cannot run controller counting-for-the-note "
+                                             f"({reason}); it runs on the python loop")
+    for name in ("t", "q", "v", "wrench_cmd", "wrench_body", "actuator_state"):
+        np.testing.assert_array_equal(getattr(fell_back, name), getattr(python, name))
+
+    def push(t, q, v):
+        return np.array([5.0, 0, 0, 0, 0, 0])
+
+    with pytest.warns(RuntimeWarning, match="cannot run controller none ") as record:
+        res = simulate(system, 0.05, dt=0.01, disturbance=push, engine="compiled")
+    assert "disturbance" in str(record[0].message) and res.meta["engine"] == "python"
+    assert res.meta["engine_note"].startswith("the compiled engine cannot run controller none (")
