@@ -232,6 +232,14 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
                "off-axis part small enough for allclose leaves the norm 1.0), so '< 0' and '< 1' decide alike"),
     Equivalent("urvm/dynamics/plant.py", "MatMult-swap", "self.hydro_table.MA[k] @ data.v[j].vector", "MA[k] @ data.v[j]",
                "the hydro table's MA is symmetrized when it is built (0.5 (MA + MA^T)), so v @ MA = MA @ v"),
+    Equivalent("urvm/control/smc.py", "FloorDiv->Div", "self._A.shape[0] // 6", "n_e = self._A.shape[0] // 6",
+               "A_quad stacks one 6 x 6 block per element (6 n_e rows), and n_e is read only as a truth value: "
+               "rows / 6 and rows // 6 are zero together"),
+    *(Equivalent("urvm/control/smc.py", "MatMult-swap", before, line, "x @ x swapped is x @ x: the same expression",
+                 count=count)
+      for before, line, count in (("r @ r", "nr = math.sqrt(r @ r)", 2), ("r_dot @ r_dot", "math.sqrt(r_dot @ r_dot)", 2),
+                                  ("nu @ nu", "math.sqrt(nu @ nu)", 2), ("s @ s", "ns = math.sqrt(s @ s)", 1),
+                                  ("tau_joint @ tau_joint", "math.sqrt(tau_joint @ tau_joint)", 1))),
     Equivalent("urvm/control/smc.py", "Eq->NotEq", "info == 0", "if info == 0",
                "the SVD fallback of a symmetric positive semi-definite D gives its largest eigenvalue too: only the speed differs"),
     Equivalent("urvm/control/hinf/mixed_sensitivity.py", "Mult->Div", "z_g * W", "z_g * W - z_b * B",

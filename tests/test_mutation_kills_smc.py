@@ -69,3 +69,48 @@ def test_reset_clears_the_diagnostics_of_the_last_step(model):
     smc.reset()
     assert smc.last_K_s == 0.0 and smc.last_rho == 0.0
     np.testing.assert_array_equal(smc.last_s, np.zeros(6))
+
+
+def test_full_gain_matrices_enter_the_law_and_its_linearization_as_matrices(model):
+    # Eq. 5-7 with Upsilon and K_D full 6 x 6 matrices (as_gain_matrix takes them; only their
+    # symmetric part must be positive definite): r = Upsilon x_e, tau = K_D s + M r_dot + ...
+    # Neither gain is symmetric here nor commutes with M (the paper vehicle's M has off-diagonal
+    # coupling), so a transposed gain or a product taken in the other order changes the result.
+    # Independent check: central finite differences of the control law at hover (inside the
+    # boundary layer) against linear_gains' closed form (its docstring)
+    #   K_nu = K_D + K_s/Phi I + M Upsilon,  K_eta = (K_D + K_s/Phi I + D_lin) Upsilon - K^.
+    # With uncertainty 0 (beta_A = beta_D = 0) K_s is the constant d_bar + eta_margin, so inside
+    # the layer the law is smooth and central differences at h = 1e-6 are exact to O(h^2) plus
+    # round-off (~1e-16 |tau| / h, measured 1e-11 of the largest gain): 1e-8 of it.
+    from urvm.control.base import Measurement
+    from urvm.spatial import quat_from_euler_zyx
+
+    upsilon = np.diag([0.4, 0.5, 0.6, 0.7, 0.8, 0.9]) + np.triu(np.full((6, 6), 0.05), 1)
+    K_D = np.diag([10.0, 12.0, 14.0, 8.0, 9.0, 11.0]) + np.triu(np.full((6, 6), 1.5), 1)
+    assert not np.allclose(upsilon, upsilon.T) and not np.allclose(K_D, K_D.T)
+    assert not np.allclose(model.M @ upsilon, upsilon @ model.M)
+    smc = SlidingModeController(model, dt=0.02, upsilon=upsilon, K_D=K_D, uncertainty=0.0)
+    nj = len(model.arm_config)
+    tj = np.zeros(nj)
+
+    def law(eta, nu):
+        q = np.r_[eta[:3], quat_from_euler_zyx(*eta[3:]), np.zeros(nj)]
+        return smc.step(Measurement(t=0.0, q=q, v=np.r_[nu, np.zeros(nj)], eta=eta, nu=nu, tau_joint=tj))
+
+    h, z = 1e-6, np.zeros(6)
+    J_eta = np.column_stack([(law(h * e, z) - law(-h * e, z)) / (2 * h) for e in np.eye(6)])
+    J_nu = np.column_stack([(law(z, h * e) - law(z, -h * e)) / (2 * h) for e in np.eye(6)])
+    K_s = smc.hover_K_s(tj)
+    K_nu = K_D + K_s / smc.phi * np.eye(6) + model.M @ upsilon
+    K_eta = (K_D + K_s / smc.phi * np.eye(6) + model.D_lin) @ upsilon - model.K_restoring
+    np.testing.assert_allclose(smc.linear_gains(tj)[0], K_nu, rtol=1e-14, atol=1e-12 * np.abs(K_nu).max())
+    np.testing.assert_allclose(smc.linear_gains(tj)[1], K_eta, rtol=1e-14, atol=1e-12 * np.abs(K_eta).max())
+    np.testing.assert_allclose(-J_nu, K_nu, rtol=0, atol=1e-8 * np.abs(K_nu).max())
+    np.testing.assert_allclose(-J_eta, K_eta, rtol=0, atol=1e-8 * np.abs(K_eta).max())
+    # and r is Upsilon x_e itself: at a pure position error e1 = (0.3, -0.2, 0.1), level and at
+    # rest, x_e = (R^T e1, 0) with R = I, so r = Upsilon [-p; 0] for the measured position p
+    p = np.array([-0.3, 0.2, -0.1])
+    q = np.r_[p, 0.0, 0.0, 0.0, 1.0, np.zeros(nj)]
+    s, r, r_dot, _ = smc.sliding_variables(q, np.r_[p, z[:3]], z)
+    np.testing.assert_allclose(r, upsilon @ np.r_[-p, z[:3]], rtol=1e-15, atol=1e-15)
+    np.testing.assert_allclose(s, r, rtol=0, atol=0)  # s = r - nu, nu = 0
