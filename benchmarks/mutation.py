@@ -240,6 +240,9 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
       for before, line, count in (("r @ r", "nr = math.sqrt(r @ r)", 2), ("r_dot @ r_dot", "math.sqrt(r_dot @ r_dot)", 2),
                                   ("nu @ nu", "math.sqrt(nu @ nu)", 2), ("s @ s", "ns = math.sqrt(s @ s)", 1),
                                   ("tau_joint @ tau_joint", "math.sqrt(tau_joint @ tau_joint)", 1))),
+    Equivalent("urvm/sim/simulator.py", "const 6->7", "6", 'hold = {"command": actuator.command(np.zeros(6))',
+               "the first value of hold['wrench_cmd'] is never read: step k = 0 is a multiple of every control "
+               "period, so the loop writes the command before the first record", at='6), "tau"'),
     Equivalent("urvm/control/smc.py", "Eq->NotEq", "info == 0", "if info == 0",
                "the SVD fallback of a symmetric positive semi-definite D gives its largest eigenvalue too: only the speed differs"),
     Equivalent("urvm/control/hinf/mixed_sensitivity.py", "Mult->Div", "z_g * W", "z_g * W - z_b * B",

@@ -244,3 +244,43 @@ def test_a_run_the_compiled_engine_cannot_take_runs_on_the_python_loop_with_a_no
         res = simulate(system, 0.05, dt=0.01, disturbance=push, engine="compiled")
     assert "disturbance" in str(record[0].message) and res.meta["engine"] == "python"
     assert res.meta["engine_note"].startswith("the compiled engine cannot run controller none (")
+
+
+class _HeldWrench:
+    """A lag whose state starts at ``w0`` (the simulator's actuator interface): commanded ``w0``
+    it applies exactly ``w0`` from the first instant (x' = (c - x) / T = 0)."""
+
+    n = 6
+
+    def __init__(self, w0):
+        self.w0 = np.asarray(w0, dtype=float)
+
+    def command(self, w):
+        return w
+
+    def derivative(self, x, c):
+        return (c - x) / 0.07
+
+    def wrench(self, x):
+        return x
+
+    def initial_state(self):
+        return self.w0.copy()
+
+
+def test_a_disturbance_is_a_body_wrench_added_to_the_actuators():
+    # simulate's docstring: the disturbance is "an extra body wrench on the vehicle, body frame
+    # about the body origin", the frame of the actuator's wrench. So a constant disturbance d
+    # with no command (the default lag stays exactly at 0) is the same run as the wrench d
+    # applied by an actuator that holds it; the two accelerations differ only by 0 + d vs d,
+    # so the runs agree to the last bit.
+    from urvm.sim.simulator import simulate
+
+    d = np.array([30.0, -20.0, 10.0, 2.0, -3.0, 1.5])
+    system = _box()
+    pushed = simulate(system, 0.5, dt=0.01, disturbance=lambda t, q, v: d)
+    applied = simulate(system, 0.5, dt=0.01, actuator=_HeldWrench(d), wrench_cmd=d)
+    np.testing.assert_array_equal(pushed.q, applied.q)
+    np.testing.assert_array_equal(pushed.v, applied.v)
+    np.testing.assert_array_equal(pushed.wrench_body, np.zeros_like(pushed.wrench_body))  # the actuator applied nothing
+    assert np.abs(pushed.v[-1, :6]).max() > 1e-3  # the push moved the vehicle
