@@ -268,16 +268,17 @@ class _HeldWrench:
         return self.w0.copy()
 
 
-def test_a_disturbance_is_a_body_wrench_added_to_the_actuators():
+def test_a_disturbance_is_a_body_wrench_added_to_the_actuators(box_arm_system):
     # simulate's docstring: the disturbance is "an extra body wrench on the vehicle, body frame
     # about the body origin", the frame of the actuator's wrench. So a constant disturbance d
     # with no command (the default lag stays exactly at 0) is the same run as the wrench d
     # applied by an actuator that holds it; the two accelerations differ only by 0 + d vs d,
-    # so the runs agree to the last bit.
+    # so the runs agree to the last bit. The vehicle carries its two-link arm: the wrench is the
+    # vehicle's six rows of the generalized force, not the joints'.
     from urvm.sim.simulator import simulate
 
     d = np.array([30.0, -20.0, 10.0, 2.0, -3.0, 1.5])
-    system = _box()
+    system = box_arm_system
     pushed = simulate(system, 0.5, dt=0.01, disturbance=lambda t, q, v: d)
     applied = simulate(system, 0.5, dt=0.01, actuator=_HeldWrench(d), wrench_cmd=d)
     np.testing.assert_array_equal(pushed.q, applied.q)
