@@ -125,3 +125,30 @@ def test_system_data_is_this_threads_pinocchio_data_after_an_evaluation():
     data = system.data
     assert isinstance(data, pin.Data) and data is system.workspace().data
     np.testing.assert_allclose(data.oMi[1].translation, [1.0, 2.0, 3.0], atol=1e-12)
+
+
+def test_linear_damping_acts_in_its_element_frame_and_scales_with_damping_scale():
+    # An element placed off its joint's origin and turned (X = the action matrix of an SE(3)
+    # placement, Pinocchio's toActionMatrix: X^T X is not I) with linear damping only. In its
+    # own frame the force is F_e = -D nu_e, nu_e = X nu (Fossen 2011, Eq. 6.59); it goes back to
+    # the joint frame with X^T (HydroElement's docstring: the dual of a motion transform), so the
+    # power is the same in both frames. damping_scale multiplies every damping matrix
+    # (HydroOptions): the force of 1.2 is 1.2 times it. 1e-12 relative (a few products).
+    import pinocchio as pin
+
+    from urvm.dynamics.hydro_table import HydroOptions, HydroTable
+
+    X = pin.SE3(pin.rpy.rpyToMatrix(0.3, -0.2, 0.5), np.array([0.4, -0.3, 0.2])).toActionMatrix()
+    assert not np.allclose(X.T @ X, np.eye(6))
+    D = np.diag([30.0, 50.0, 70.0, 5.0, 7.0, 9.0])
+    D[0, 1], D[4, 2] = 15.0, -2.0  # not symmetric, not commuting with X
+    e = _element(1, 0.0, [0.0, 0.0, 0.0])
+    e.X_ej, e.linear_damping = X, D
+    nu = np.array([0.8, -0.4, 0.3, 0.2, -0.1, 0.25])
+    nu_e = X @ nu
+    F_e = -D @ nu_e
+    for scale in (1.0, 1.2):
+        table = HydroTable([e], HydroOptions(damping_scale=scale))
+        F = table.forces(nu[None, :], np.zeros((1, 6)), np.eye(3)[None, :, :])[0]
+        np.testing.assert_allclose(F, scale * X.T @ F_e, rtol=1e-12, atol=1e-12 * np.abs(F_e).max())
+        assert F @ nu == pytest.approx(scale * F_e @ nu_e, rel=1e-12)
