@@ -72,7 +72,9 @@ MODULES: dict[str, tuple[str, ...]] = {
                                                "tests/test_mutation_kills_mixed_sensitivity.py"),
     "urvm/control/combined.py": ("tests/test_combined.py", "tests/test_combined_reference.py",
                                  "tests/test_mutation_kills_combined.py"),
-    "urvm/sim/simulator.py": ("tests/test_plant.py", "tests/test_prescribed.py", "tests/test_mutation_kills_simulator.py"),
+    # the compiled engine's dispatch: one equality run (its kernels compile once into the copy's numba cache)
+    "urvm/sim/simulator.py": ("tests/test_plant.py", "tests/test_prescribed.py", "tests/test_mutation_kills_simulator.py",
+                              "tests/test_compiled_loop.py::test_open_loop_wrench_and_saturated_wrench_actuator"),
     "urvm/control/hinf/controller.py": ("tests/test_combined.py", "tests/test_readings.py", "tests/test_hinf_disturbance.py",
                                         "tests/test_mutation_kills_hinf_design.py"),
     "urvm/hydro/geometry.py": ("tests/test_geometry.py", "tests/test_mutation_kills_geometry.py"),
@@ -243,6 +245,11 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
     Equivalent("urvm/sim/simulator.py", "const 6->7", "6", 'hold = {"command": actuator.command(np.zeros(6))',
                "the first value of hold['wrench_cmd'] is never read: step k = 0 is a multiple of every control "
                "period, so the loop writes the command before the first record", at='6), "tau"'),
+    Equivalent("urvm/sim/simulator.py", "FloorDiv->Div", "n_steps // record_every", "result_bytes(n_steps // record_every + 1",
+               "n_steps <= 1e15 < 2**53: the float quotient is within 0.11 / record_every of n / r, less than its "
+               "distance to the next integer, so int(n / r + 1) in result_bytes is n // r + 1"),
+    Equivalent("urvm/sim/simulator.py", "Gt->GtE", "time.perf_counter() > deadline", "if time.perf_counter() > deadline:",
+               "> and >= differ only when the clock reads wall0 + timeout_s to the last bit, a float no run hits"),
     Equivalent("urvm/control/smc.py", "Eq->NotEq", "info == 0", "if info == 0",
                "the SVD fallback of a symmetric positive semi-definite D gives its largest eigenvalue too: only the speed differs"),
     Equivalent("urvm/control/hinf/mixed_sensitivity.py", "Mult->Div", "z_g * W", "z_g * W - z_b * B",

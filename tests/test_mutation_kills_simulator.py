@@ -285,3 +285,94 @@ def test_a_disturbance_is_a_body_wrench_added_to_the_actuators(box_arm_system):
     np.testing.assert_array_equal(pushed.v, applied.v)
     np.testing.assert_array_equal(pushed.wrench_body, np.zeros_like(pushed.wrench_body))  # the actuator applied nothing
     assert np.abs(pushed.v[-1, :6]).max() > 1e-3  # the push moved the vehicle
+
+
+@pytest.mark.parametrize("text", ["0", "-1", "nan", "inf", "-inf", "lots"])
+def test_the_memory_limit_must_be_a_positive_finite_number_of_gib(monkeypatch, text):
+    # max_run_bytes' contract (and URVM_MAX_RUN_GIB's message): a positive number of GiB; zero,
+    # a negative, a non-finite or a non-number limit is refused, never a limit of 0 bytes or an
+    # OverflowError of int(inf)
+    from urvm.sim.simulator import max_run_bytes
+
+    monkeypatch.setenv("URVM_MAX_RUN_GIB", text)
+    with pytest.raises(SimulationError, match="URVM_MAX_RUN_GIB must be a positive number of GiB"):
+        max_run_bytes()
+
+
+@pytest.mark.parametrize("record_every", [0, -2, 2.0, 1.5])
+def test_record_every_must_be_an_integer_of_at_least_one(record_every):
+    # check_run_size's contract: "record_every must be an integer >= 1" (2.0 is not an int:
+    # the recording loop's k % record_every would keep float steps)
+    from urvm.sim.simulator import check_run_size
+
+    with pytest.raises(SimulationError, match="record_every must be an integer >= 1"):
+        check_run_size(_box(), 1.0, 0.01, record_every)
+
+
+def test_the_step_count_limit_is_1e15_inclusive(monkeypatch):
+    # check_run_size counts up to 1e15 steps (a float still holds such a count exactly) and
+    # refuses more as "too many to count" before any size is computed; 1e15 itself is counted,
+    # so its refusal is the memory limit's, which names the steps and the GiB
+    from urvm.sim.simulator import check_run_size
+
+    monkeypatch.delenv("URVM_MAX_RUN_GIB", raising=False)
+    system = _box()
+    with pytest.raises(SimulationError, match="too many to count"):
+        check_run_size(system, 2e15, 1.0)
+    with pytest.raises(SimulationError, match=r"is 1e\+15 steps, a result of .* GiB, above the limit of 2 GiB"):
+        check_run_size(system, 1e15, 1.0)
+
+
+def test_a_run_of_fewer_than_a_hundred_steps_reports_progress_at_every_step():
+    # 10 steps: a hundredth of the run is less than a step, so progress comes at every step
+    # (k = 0..9, t = 0, 0.01, ..., 0.09), then once at (duration, duration)
+    from urvm.sim.simulator import simulate
+
+    calls = []
+    simulate(_box(), 0.1, dt=0.01, progress=lambda t, d: calls.append((t, d)))
+    assert len(calls) == 11
+    np.testing.assert_allclose([t for t, _ in calls[:-1]], 0.01 * np.arange(10), rtol=0, atol=1e-12)
+    assert calls[-1] == (0.1, 0.1)
+
+
+def test_a_huge_but_finite_command_passes_the_command_check():
+    # "six finite numbers" is about finiteness, not size: a command whose sum overflows to inf
+    # (two entries of 1.5e308 N) is six finite numbers, so the command check lets it through;
+    # the vehicle it drives is stopped by the divergence guard after the first step instead
+    # (the speed past MAX_LINEAR_SPEED or not finite), at t = dt
+    from urvm.sim.simulator import simulate
+
+    w = np.array([1.5e308, 1.5e308, 0.0, 0.0, 0.0, 0.0])
+    with np.errstate(over="ignore", invalid="ignore"):
+        assert np.all(np.isfinite(w)) and not np.isfinite(w.sum())
+    with np.errstate(over="ignore", invalid="ignore"), pytest.raises(SimulationError) as info:
+        simulate(_box(), 0.1, dt=0.01, wrench_cmd=lambda t: w)
+    assert "is not six finite numbers" not in str(info.value)
+    assert info.value.time == 0.01
+
+
+def test_a_diverging_run_stops_at_the_time_of_its_first_bad_state():
+    # A surge command of 1e9 N on the 140 kg (with added mass) test vehicle behind the 0.07 s
+    # lag: after the first 0.01 s step the speed is ~1e4 m/s, past MAX_LINEAR_SPEED (50 m/s), so
+    # the run stops with the state at t = 0.01 s (the end of that step), named in the error
+    from urvm.sim.simulator import simulate
+
+    with pytest.raises(SimulationError, match="vehicle linear speed") as info:
+        simulate(_box(), 1.0, dt=0.01, wrench_cmd=[1e9, 0, 0, 0, 0, 0])
+    assert info.value.time == 0.01
+    q, v = info.value.state
+    assert np.linalg.norm(v[:3]) > MAX_LINEAR_SPEED
+
+
+def test_the_recorded_wall_time_lies_within_the_callers_clock():
+    # meta["wall_time_s"] is the wall clock the loop took: not negative, and no more than the
+    # caller measures around the whole call (the same monotonic clock, time.perf_counter). A
+    # bound of what was recorded, not of how fast it ran.
+    import time
+
+    from urvm.sim.simulator import simulate
+
+    start = time.perf_counter()
+    res = simulate(_box(), 0.2, dt=0.01)
+    outside = time.perf_counter() - start
+    assert 0.0 <= res.meta["wall_time_s"] <= outside
