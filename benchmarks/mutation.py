@@ -250,6 +250,8 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
                "distance to the next integer, so int(n / r + 1) in result_bytes is n // r + 1"),
     Equivalent("urvm/sim/simulator.py", "Gt->GtE", "time.perf_counter() > deadline", "if time.perf_counter() > deadline:",
                "> and >= differ only when the clock reads wall0 + timeout_s to the last bit, a float no run hits"),
+    Equivalent("urvm/control/smc.py", "const 0.2->-0.2", "0.2", "DEFAULT_UNCERTAINTY = 0.2",
+               "the default is read only through eps = abs(float(u)) (its one use, the uncertainty pair): -0.2 is the same 20 %"),
     Equivalent("urvm/control/smc.py", "Eq->NotEq", "info == 0", "if info == 0",
                "the SVD fallback of a symmetric positive semi-definite D gives its largest eigenvalue too: only the speed differs"),
     Equivalent("urvm/control/hinf/mixed_sensitivity.py", "Mult->Div", "z_g * W", "z_g * W - z_b * B",

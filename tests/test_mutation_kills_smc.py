@@ -114,3 +114,56 @@ def test_full_gain_matrices_enter_the_law_and_its_linearization_as_matrices(mode
     s, r, r_dot, _ = smc.sliding_variables(q, np.r_[p, z[:3]], z)
     np.testing.assert_allclose(r, upsilon @ np.r_[-p, z[:3]], rtol=1e-15, atol=1e-15)
     np.testing.assert_allclose(s, r, rtol=0, atol=0)  # s = r - nu, nu = 0
+
+
+def test_the_design_report_is_what_was_designed_in_json_numbers(model):
+    # design_report's docstring: kind "smc", the period and the gains, diagonals where diagonal
+    # (else the rows); beta = eps / (1 - eps) of the paper's 20 % (0.25); the JSON round trip
+    # gives back the same report (plain floats and lists, no arrays)
+    import json
+
+    smc = SlidingModeController(model, dt=0.05, upsilon=[0.4, 0.5, 0.6, 0.7, 0.8, 0.9], K_D=10.0, phi=0.3,
+                                eta_margin=2.0, disturbance_bound=7.0)
+    report = smc.design_report()
+    assert report == {"kind": "smc", "dt": 0.05, "upsilon": [0.4, 0.5, 0.6, 0.7, 0.8, 0.9], "K_D": [10.0] * 6,
+                      "phi": 0.3, "eta_margin": 2.0, "beta_A": pytest.approx(0.25, rel=1e-15),
+                      "beta_D": pytest.approx(0.25, rel=1e-15), "disturbance_bound": 7.0}
+    assert json.loads(json.dumps(report)) == report
+    full = np.diag([10.0, 12.0, 14.0, 8.0, 9.0, 11.0]) + np.triu(np.full((6, 6), 1.5), 1)
+    assert SlidingModeController(model, K_D=full).design_report()["K_D"] == full.tolist()
+
+
+@pytest.mark.parametrize("dt", [0.0, -0.02, np.inf, np.nan])
+def test_the_period_must_be_a_positive_finite_number_of_seconds(model, dt):
+    with pytest.raises(ControllerError, match="dt must be a positive number of seconds"):
+        SlidingModeController(model, dt=dt)
+
+
+@pytest.mark.parametrize("bound", [-1.0, np.inf, np.nan])
+def test_the_disturbance_bound_must_be_a_non_negative_number(model, bound):
+    with pytest.raises(ControllerError, match="disturbance_bound must be a non-negative number"):
+        SlidingModeController(model, disturbance_bound=bound)
+
+
+def test_the_literal_bound_takes_a_zero_disturbance_bound_but_no_other(model):
+    # switching_bound="literal" is the SVD bound of the model-error terms alone: a coupling bound
+    # would be the other reading, but 0 (no coupling bound) says the same as none at all
+    smc = SlidingModeController(model, switching_bound="literal", disturbance_bound=0.0)
+    assert smc.disturbance_bound == 0.0 and smc.eta_margin == 0.0
+    for bound in (1.0, 5.0):
+        with pytest.raises(ControllerError, match="takes no eta_margin"):
+            SlidingModeController(model, switching_bound="literal", disturbance_bound=bound)
+
+
+def test_without_added_mass_the_bound_has_no_acceleration_term(model):
+    # rho = beta_A sigma(M_A) (|r_dot| + sqrt(3) |nu| |r|) + beta_D sigma(D) |r| + d_bar
+    # (docs/controllers.md): with no added mass sigma(M_A) = 0, so rho does not depend on r_dot,
+    # and at nu = r = 0 it is d_bar alone (the given disturbance_bound)
+    no_added_mass = replace(model, M_A=np.zeros((6, 6)))
+    smc = SlidingModeController(no_added_mass, disturbance_bound=3.0)
+    z, tj = np.zeros(6), np.zeros(len(model.arm_config))
+    assert smc.bound(z, z, np.array([1.0, -2.0, 0.5, 0.3, 0.2, -0.1]), tj) == 3.0
+    nu, r = np.array([0.3, 0.1, 0.0, 0.0, 0.0, 0.2]), np.array([0.1, -0.2, 0.05, 0.0, 0.1, 0.0])
+    assert smc.bound(nu, r, 10.0 * r, tj) == smc.bound(nu, r, z, tj)
+    # the same model with its added mass has the term
+    assert SlidingModeController(model, disturbance_bound=3.0).bound(z, z, np.ones(6), tj) > 3.0
