@@ -167,3 +167,32 @@ def test_without_added_mass_the_bound_has_no_acceleration_term(model):
     assert smc.bound(nu, r, 10.0 * r, tj) == smc.bound(nu, r, z, tj)
     # the same model with its added mass has the term
     assert SlidingModeController(model, disturbance_bound=3.0).bound(z, z, np.ones(6), tj) > 3.0
+
+
+@pytest.mark.parametrize("uncertainty", [0.2, (0.2, 0.0), (0.0, 0.3)])
+def test_the_bound_is_the_rho_of_the_step_and_its_closed_form(model, uncertainty):
+    # bound()'s docstring: rho, the bound of ||dM r_dot + dC r + dD r + d|| (docs/controllers.md)
+    #   rho = beta_A sigma(M_A) (|r_dot| + sqrt(3) |nu| |r|) + beta_D sigma(D(nu)) |r| + d_bar,
+    # beta = eps / (1 - eps), d_bar = the arm's restoring bound + |tau_joint| with no
+    # disturbance_bound. Against the same sum in NumPy (SVDs of M_A and of the model's D(nu))
+    # and against the rho the step computed inline at that state (last_rho). 1e-12 relative.
+    smc = SlidingModeController(model, dt=0.02, uncertainty=uncertainty)
+    nj = len(model.arm_config)
+    from urvm.control.base import Measurement
+
+    q = np.r_[0.2, -0.1, 0.05, 0.0, 0.0, np.sin(0.15), np.cos(0.15), np.zeros(nj)]  # 0.3 rad of yaw
+    eta = np.array([0.2, -0.1, 0.05, 0.0, 0.0, 0.3])
+    nu = np.array([0.4, -0.3, 0.2, 0.05, -0.1, 0.2])
+    tj = np.array([40.0, -5.0, 3.0])[:nj]
+    _s, r, r_dot, _ = smc.sliding_variables(q, eta, nu)
+    eps_A, eps_D = (uncertainty, uncertainty) if np.ndim(uncertainty) == 0 else uncertainty
+    beta_A, beta_D = eps_A / (1 - eps_A), eps_D / (1 - eps_D)
+    sigma_A = np.linalg.svd(model.M_A, compute_uv=False)[0]
+    sigma_D = np.linalg.svd(model.damping_matrix(nu), compute_uv=False)[0]
+    nr = np.linalg.norm(r)
+    expected = (beta_A * sigma_A * (np.linalg.norm(r_dot) + np.sqrt(3.0) * np.linalg.norm(nu) * nr)
+                + beta_D * sigma_D * nr + model.arm_restoring_bound + np.linalg.norm(tj))
+    assert smc.bound(nu, r, r_dot, tj) == pytest.approx(expected, rel=1e-12)
+    smc.step_reference(Measurement(t=0.0, q=q, v=np.r_[nu, np.zeros(nj)], eta=eta, nu=nu, tau_joint=tj))
+    assert smc.last_rho == pytest.approx(expected, rel=1e-12)
+    assert smc.last_K_s == pytest.approx(expected + smc.eta_margin, rel=1e-12)
