@@ -265,6 +265,8 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
     Equivalent("urvm/control/smc.py", "const 0->1", "0", "if info == 0", at="0:",
                reason="success (info 0) then takes the SVD fallback, which gives the largest eigenvalue of a symmetric "
                "positive semi-definite D too: only the speed differs"),
+    Equivalent("urvm/dynamics/hydro_table.py", "const 3->4", "3", "S1, S2 = skew(M[:3, i]), skew(M[3:, i])",
+               "skew reads the first three entries of its vector only: M[:4, i] gives the same S(a1)", at="3, i]), skew"),
     Equivalent("urvm/control/smc.py", "Eq->NotEq", "info == 0", "if info == 0",
                "the SVD fallback of a symmetric positive semi-definite D gives its largest eigenvalue too: only the speed differs"),
     Equivalent("urvm/control/hinf/mixed_sensitivity.py", "Mult->Div", "z_g * W", "z_g * W - z_b * B",

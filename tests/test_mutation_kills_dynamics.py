@@ -152,3 +152,25 @@ def test_linear_damping_acts_in_its_element_frame_and_scales_with_damping_scale(
         F = table.forces(nu[None, :], np.zeros((1, 6)), np.eye(3)[None, :, :])[0]
         np.testing.assert_allclose(F, scale * X.T @ F_e, rtol=1e-12, atol=1e-12 * np.abs(F_e).max())
         assert F @ nu == pytest.approx(scale * F_e @ nu_e, rel=1e-12)
+
+
+def test_added_mass_acts_in_its_element_frame_and_scales_with_added_mass_scale():
+    # The same placement with an added mass only, the body at rest (no Coriolis term): in the
+    # element frame the force is -M_A a_e with a_e = X a (Fossen 2011, Eq. 6.42's inertia
+    # term), back in the joint frame X^T of it; added_mass_scale multiplies every added-mass
+    # matrix (HydroOptions), so 1.2 gives 1.2 times the force. 1e-12 relative.
+    import pinocchio as pin
+
+    from urvm.dynamics.hydro_table import HydroOptions, HydroTable
+
+    X = pin.SE3(pin.rpy.rpyToMatrix(0.3, -0.2, 0.5), np.array([0.4, -0.3, 0.2])).toActionMatrix()
+    M_A = np.diag([20.0, 30.0, 40.0, 2.0, 3.0, 4.0])
+    M_A[0, 4] = M_A[4, 0] = 1.5  # symmetric (an added mass is), coupling surge and pitch
+    e = _element(1, 0.0, [0.0, 0.0, 0.0])
+    e.X_ej, e.added_mass = X, M_A
+    a = np.array([0.5, -0.2, 0.1, 0.3, -0.4, 0.2])
+    F_e = -M_A @ (X @ a)
+    for scale in (1.0, 1.2):
+        table = HydroTable([e], HydroOptions(added_mass_scale=scale))
+        F = table.forces(np.zeros((1, 6)), a[None, :], np.eye(3)[None, :, :])[0]
+        np.testing.assert_allclose(F, scale * X.T @ F_e, rtol=1e-12, atol=1e-12 * np.abs(F_e).max())
