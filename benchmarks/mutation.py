@@ -267,6 +267,11 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
                "positive semi-definite D too: only the speed differs"),
     Equivalent("urvm/dynamics/hydro_table.py", "const 3->4", "3", "S1, S2 = skew(M[:3, i]), skew(M[3:, i])",
                "skew reads the first three entries of its vector only: M[:4, i] gives the same S(a1)", at="3, i]), skew"),
+    *(Equivalent("urvm/dynamics/hydro_table.py", op, before, "self.quad_identity = bool(quad) and all(np.allclose(q[1]",
+                 "quad_identity only chooses a shortcut of forces(): False applies quad_X itself; a rigid-motion X "
+                 "passes the test only with off-diagonal entries below 1e-15 (so cos = 1.0), i.e. the identity, whose "
+                 "product gives the same numbers", at=at)
+      for op, before, at in (("const 1->0", "1", "1], np.eye"), ("const 1e-15->-1e-15", "1e-15", "1e-15)"))),
     Equivalent("urvm/control/smc.py", "Eq->NotEq", "info == 0", "if info == 0",
                "the SVD fallback of a symmetric positive semi-definite D gives its largest eigenvalue too: only the speed differs"),
     Equivalent("urvm/control/hinf/mixed_sensitivity.py", "Mult->Div", "z_g * W", "z_g * W - z_b * B",

@@ -174,3 +174,32 @@ def test_added_mass_acts_in_its_element_frame_and_scales_with_added_mass_scale()
         table = HydroTable([e], HydroOptions(added_mass_scale=scale))
         F = table.forces(np.zeros((1, 6)), a[None, :], np.eye(3)[None, :, :])[0]
         np.testing.assert_allclose(F, scale * X.T @ F_e, rtol=1e-12, atol=1e-12 * np.abs(F_e).max())
+
+
+def test_the_element_frame_damping_the_predictor_reads_is_the_one_the_plant_applies():
+    # The table holds the quadratic and forward-speed damping twice: folded into K (the plant's
+    # forces) and element by element as applied, flags and scale in (quad_X, quad_Dq, quad_Dl,
+    # read by the coupling predictor, urvm/dynamics/articulated.py). Both must give the same force,
+    # F = -X^T (D_q |nu_e| nu_e + u_e D_lfs nu_e), nu_e = X nu, which damping_scale multiplies
+    # (HydroOptions). An element turned and off its joint's origin, 1e-12 relative.
+    import pinocchio as pin
+
+    from urvm.dynamics.hydro_table import HydroOptions, HydroTable
+
+    X = pin.SE3(pin.rpy.rpyToMatrix(-0.4, 0.1, 0.7), np.array([-0.2, 0.5, 0.1])).toActionMatrix()
+    Dq = np.diag([40.0, 60.0, 80.0, 4.0, 6.0, 8.0])
+    Dl = np.diag([3.0, 5.0, 7.0, 0.5, 0.7, 0.9])
+    Dl[0, 1] = 1.5
+    e = _element(1, 0.0, [0.0, 0.0, 0.0])
+    e.X_ej, e.quadratic_damping, e.linear_damping_forward_speed = X, Dq, Dl
+    nu = np.array([0.8, -0.4, 0.3, 0.2, -0.1, 0.25])
+    nu_e = X @ nu
+    F_e = -(Dq @ (np.abs(nu_e) * nu_e) + nu_e[0] * (Dl @ nu_e))
+    for scale in (1.0, 1.2):
+        table = HydroTable([e], HydroOptions(damping_scale=scale))
+        F = table.forces(nu[None, :], np.zeros((1, 6)), np.eye(3)[None, :, :])[0]
+        np.testing.assert_allclose(F, scale * X.T @ F_e, rtol=1e-12, atol=1e-12 * np.abs(F_e).max())
+        Xt, Dq_t, Dl_t = table.quad_X[0], table.quad_Dq[0], table.quad_Dl[0]
+        n_e = Xt @ nu
+        F_pred = -Xt.T @ (Dq_t @ (np.abs(n_e) * n_e) + n_e[0] * (Dl_t @ n_e))
+        np.testing.assert_allclose(F_pred, F, rtol=1e-12, atol=1e-12 * np.abs(F).max())
