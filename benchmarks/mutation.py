@@ -72,7 +72,9 @@ MODULES: dict[str, tuple[str, ...]] = {
                                                "tests/test_mutation_kills_mixed_sensitivity.py"),
     "urvm/control/combined.py": ("tests/test_combined.py", "tests/test_combined_reference.py",
                                  "tests/test_mutation_kills_combined.py"),
-    "urvm/sim/simulator.py": ("tests/test_plant.py", "tests/test_prescribed.py", "tests/test_mutation_kills_simulator.py"),
+    # the compiled engine's dispatch: one equality run (its kernels compile once into the copy's numba cache)
+    "urvm/sim/simulator.py": ("tests/test_plant.py", "tests/test_prescribed.py", "tests/test_mutation_kills_simulator.py",
+                              "tests/test_compiled_loop.py::test_open_loop_wrench_and_saturated_wrench_actuator"),
     "urvm/control/hinf/controller.py": ("tests/test_combined.py", "tests/test_readings.py", "tests/test_hinf_disturbance.py",
                                         "tests/test_mutation_kills_hinf_design.py"),
     "urvm/hydro/geometry.py": ("tests/test_geometry.py", "tests/test_mutation_kills_geometry.py"),
@@ -281,6 +283,44 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
                "off-axis part small enough for allclose leaves the norm 1.0), so '< 0' and '< 1' decide alike"),
     Equivalent("urvm/dynamics/plant.py", "MatMult-swap", "self.hydro_table.MA[k] @ data.v[j].vector", "MA[k] @ data.v[j]",
                "the hydro table's MA is symmetrized when it is built (0.5 (MA + MA^T)), so v @ MA = MA @ v"),
+    Equivalent("urvm/control/smc.py", "FloorDiv->Div", "self._A.shape[0] // 6", "n_e = self._A.shape[0] // 6",
+               "A_quad stacks one 6 x 6 block per element (6 n_e rows), and n_e is read only as a truth value: "
+               "rows / 6 and rows // 6 are zero together"),
+    *(Equivalent("urvm/control/smc.py", "MatMult-swap", before, line, "x @ x swapped is x @ x: the same expression",
+                 count=count)
+      for before, line, count in (("r @ r", "nr = math.sqrt(r @ r)", 2), ("r_dot @ r_dot", "math.sqrt(r_dot @ r_dot)", 2),
+                                  ("nu @ nu", "math.sqrt(nu @ nu)", 2), ("s @ s", "ns = math.sqrt(s @ s)", 1),
+                                  ("tau_joint @ tau_joint", "math.sqrt(tau_joint @ tau_joint)", 1))),
+    Equivalent("urvm/sim/simulator.py", "const 6->7", "6", 'hold = {"command": actuator.command(np.zeros(6))',
+               "the first value of hold['wrench_cmd'] is never read: step k = 0 is a multiple of every control "
+               "period, so the loop writes the command before the first record", at='6), "tau"'),
+    Equivalent("urvm/sim/simulator.py", "FloorDiv->Div", "n_steps // record_every", "result_bytes(n_steps // record_every + 1",
+               "n_steps <= 1e15 < 2**53: the float quotient is within 0.11 / record_every of n / r, less than its "
+               "distance to the next integer, so int(n / r + 1) in result_bytes is n // r + 1"),
+    Equivalent("urvm/sim/simulator.py", "Gt->GtE", "time.perf_counter() > deadline", "if time.perf_counter() > deadline:",
+               "> and >= differ only when the clock reads wall0 + timeout_s to the last bit, a float no run hits"),
+    Equivalent("urvm/control/smc.py", "const 0.2->-0.2", "0.2", "DEFAULT_UNCERTAINTY = 0.2",
+               "the default is read only through eps = abs(float(u)) (its one use, the uncertainty pair): -0.2 is the same 20 %"),
+    Equivalent("urvm/control/smc.py", "Gt->GtE", "self.beta_D > 0", "if self.beta_D > 0:",
+               "at beta_D = 0 the branch adds 0 * sigma_D * |r| = 0 (sigma_D finite): the test only skips a product"),
+    Equivalent("urvm/control/smc.py", "MatMult-swap", "D @ r", "Dr = D @ r",
+               "on this path D is the symmetrized D_lin plus sum_k w_k a_k a_k^T, symmetric: r @ D = D @ r"),
+    Equivalent("urvm/control/smc.py", "MatMult-swap", "self._M @ r_dot", "tau = self.K_D @ s + self._M @ r_dot",
+               "VehicleModel's M is symmetric (its M_RB and M_A are symmetrized): r_dot @ M = M @ r_dot"),
+    Equivalent("urvm/control/smc.py", "const 0->1", "0", "tj = np.zeros(0) if tau_joint is None",
+               "one zero torque has the norm of none: d_bar is the same (the pilot term is |tau_joint|)"),
+    Equivalent("urvm/control/smc.py", "const 0->1", "0", "w, info = _dsyevd(D, compute_v=0)[::2]",
+               "compute_v=1 also returns the eigenvectors, unused; [::2] still picks (w, info): the same largest eigenvalue to round-off"),
+    Equivalent("urvm/control/smc.py", "const 0->1", "0", "if info == 0", at="0:",
+               reason="success (info 0) then takes the SVD fallback, which gives the largest eigenvalue of a symmetric "
+               "positive semi-definite D too: only the speed differs"),
+    Equivalent("urvm/dynamics/hydro_table.py", "const 3->4", "3", "S1, S2 = skew(M[:3, i]), skew(M[3:, i])",
+               "skew reads the first three entries of its vector only: M[:4, i] gives the same S(a1)", at="3, i]), skew"),
+    *(Equivalent("urvm/dynamics/hydro_table.py", op, before, "self.quad_identity = bool(quad) and all(np.allclose(q[1]",
+                 "quad_identity only chooses a shortcut of forces(): False applies quad_X itself; a rigid-motion X "
+                 "passes the test only with off-diagonal entries below 1e-15 (so cos = 1.0), i.e. the identity, whose "
+                 "product gives the same numbers", at=at)
+      for op, before, at in (("const 1->0", "1", "1], np.eye"), ("const 1e-15->-1e-15", "1e-15", "1e-15)"))),
     Equivalent("urvm/control/smc.py", "Eq->NotEq", "info == 0", "if info == 0",
                "the SVD fallback of a symmetric positive semi-definite D gives its largest eigenvalue too: only the speed differs"),
     Equivalent("urvm/control/hinf/mixed_sensitivity.py", "Mult->Div", "z_g * W", "z_g * W - z_b * B",

@@ -125,3 +125,81 @@ def test_system_data_is_this_threads_pinocchio_data_after_an_evaluation():
     data = system.data
     assert isinstance(data, pin.Data) and data is system.workspace().data
     np.testing.assert_allclose(data.oMi[1].translation, [1.0, 2.0, 3.0], atol=1e-12)
+
+
+def test_linear_damping_acts_in_its_element_frame_and_scales_with_damping_scale():
+    # An element placed off its joint's origin and turned (X = the action matrix of an SE(3)
+    # placement, Pinocchio's toActionMatrix: X^T X is not I) with linear damping only. In its
+    # own frame the force is F_e = -D nu_e, nu_e = X nu (Fossen 2011, Eq. 6.59); it goes back to
+    # the joint frame with X^T (HydroElement's docstring: the dual of a motion transform), so the
+    # power is the same in both frames. damping_scale multiplies every damping matrix
+    # (HydroOptions): the force of 1.2 is 1.2 times it. 1e-12 relative (a few products).
+    import pinocchio as pin
+
+    from urvm.dynamics.hydro_table import HydroOptions, HydroTable
+
+    X = pin.SE3(pin.rpy.rpyToMatrix(0.3, -0.2, 0.5), np.array([0.4, -0.3, 0.2])).toActionMatrix()
+    assert not np.allclose(X.T @ X, np.eye(6))
+    D = np.diag([30.0, 50.0, 70.0, 5.0, 7.0, 9.0])
+    D[0, 1], D[4, 2] = 15.0, -2.0  # not symmetric, not commuting with X
+    e = _element(1, 0.0, [0.0, 0.0, 0.0])
+    e.X_ej, e.linear_damping = X, D
+    nu = np.array([0.8, -0.4, 0.3, 0.2, -0.1, 0.25])
+    nu_e = X @ nu
+    F_e = -D @ nu_e
+    for scale in (1.0, 1.2):
+        table = HydroTable([e], HydroOptions(damping_scale=scale))
+        F = table.forces(nu[None, :], np.zeros((1, 6)), np.eye(3)[None, :, :])[0]
+        np.testing.assert_allclose(F, scale * X.T @ F_e, rtol=1e-12, atol=1e-12 * np.abs(F_e).max())
+        assert F @ nu == pytest.approx(scale * F_e @ nu_e, rel=1e-12)
+
+
+def test_added_mass_acts_in_its_element_frame_and_scales_with_added_mass_scale():
+    # The same placement with an added mass only, the body at rest (no Coriolis term): in the
+    # element frame the force is -M_A a_e with a_e = X a (Fossen 2011, Eq. 6.42's inertia
+    # term), back in the joint frame X^T of it; added_mass_scale multiplies every added-mass
+    # matrix (HydroOptions), so 1.2 gives 1.2 times the force. 1e-12 relative.
+    import pinocchio as pin
+
+    from urvm.dynamics.hydro_table import HydroOptions, HydroTable
+
+    X = pin.SE3(pin.rpy.rpyToMatrix(0.3, -0.2, 0.5), np.array([0.4, -0.3, 0.2])).toActionMatrix()
+    M_A = np.diag([20.0, 30.0, 40.0, 2.0, 3.0, 4.0])
+    M_A[0, 4] = M_A[4, 0] = 1.5  # symmetric (an added mass is), coupling surge and pitch
+    e = _element(1, 0.0, [0.0, 0.0, 0.0])
+    e.X_ej, e.added_mass = X, M_A
+    a = np.array([0.5, -0.2, 0.1, 0.3, -0.4, 0.2])
+    F_e = -M_A @ (X @ a)
+    for scale in (1.0, 1.2):
+        table = HydroTable([e], HydroOptions(added_mass_scale=scale))
+        F = table.forces(np.zeros((1, 6)), a[None, :], np.eye(3)[None, :, :])[0]
+        np.testing.assert_allclose(F, scale * X.T @ F_e, rtol=1e-12, atol=1e-12 * np.abs(F_e).max())
+
+
+def test_the_element_frame_damping_the_predictor_reads_is_the_one_the_plant_applies():
+    # The table holds the quadratic and forward-speed damping twice: folded into K (the plant's
+    # forces) and element by element as applied, flags and scale in (quad_X, quad_Dq, quad_Dl,
+    # read by the coupling predictor, urvm/dynamics/articulated.py). Both must give the same force,
+    # F = -X^T (D_q |nu_e| nu_e + u_e D_lfs nu_e), nu_e = X nu, which damping_scale multiplies
+    # (HydroOptions). An element turned and off its joint's origin, 1e-12 relative.
+    import pinocchio as pin
+
+    from urvm.dynamics.hydro_table import HydroOptions, HydroTable
+
+    X = pin.SE3(pin.rpy.rpyToMatrix(-0.4, 0.1, 0.7), np.array([-0.2, 0.5, 0.1])).toActionMatrix()
+    Dq = np.diag([40.0, 60.0, 80.0, 4.0, 6.0, 8.0])
+    Dl = np.diag([3.0, 5.0, 7.0, 0.5, 0.7, 0.9])
+    Dl[0, 1] = 1.5
+    e = _element(1, 0.0, [0.0, 0.0, 0.0])
+    e.X_ej, e.quadratic_damping, e.linear_damping_forward_speed = X, Dq, Dl
+    nu = np.array([0.8, -0.4, 0.3, 0.2, -0.1, 0.25])
+    nu_e = X @ nu
+    F_e = -(Dq @ (np.abs(nu_e) * nu_e) + nu_e[0] * (Dl @ nu_e))
+    for scale in (1.0, 1.2):
+        table = HydroTable([e], HydroOptions(damping_scale=scale))
+        F = table.forces(nu[None, :], np.zeros((1, 6)), np.eye(3)[None, :, :])[0]
+        np.testing.assert_allclose(F, scale * X.T @ F_e, rtol=1e-12, atol=1e-12 * np.abs(F_e).max())
+        Xt, Dq_t, Dl_t = table.quad_X[0], table.quad_Dq[0], table.quad_Dl[0]
+        n_e = Xt @ nu
+        F_pred = -Xt.T @ (Dq_t @ (np.abs(n_e) * n_e) + n_e[0] * (Dl_t @ n_e))
+        np.testing.assert_allclose(F_pred, F, rtol=1e-12, atol=1e-12 * np.abs(F).max())

@@ -69,3 +69,130 @@ def test_reset_clears_the_diagnostics_of_the_last_step(model):
     smc.reset()
     assert smc.last_K_s == 0.0 and smc.last_rho == 0.0
     np.testing.assert_array_equal(smc.last_s, np.zeros(6))
+
+
+def test_full_gain_matrices_enter_the_law_and_its_linearization_as_matrices(model):
+    # Eq. 5-7 with Upsilon and K_D full 6 x 6 matrices (as_gain_matrix takes them; only their
+    # symmetric part must be positive definite): r = Upsilon x_e, tau = K_D s + M r_dot + ...
+    # Neither gain is symmetric here nor commutes with M (the paper vehicle's M has off-diagonal
+    # coupling), so a transposed gain or a product taken in the other order changes the result.
+    # Independent check: central finite differences of the control law at hover (inside the
+    # boundary layer) against linear_gains' closed form (its docstring)
+    #   K_nu = K_D + K_s/Phi I + M Upsilon,  K_eta = (K_D + K_s/Phi I + D_lin) Upsilon - K^.
+    # With uncertainty 0 (beta_A = beta_D = 0) K_s is the constant d_bar + eta_margin, so inside
+    # the layer the law is smooth and central differences at h = 1e-6 are exact to O(h^2) plus
+    # round-off (~1e-16 |tau| / h, measured 1e-11 of the largest gain): 1e-8 of it.
+    from urvm.control.base import Measurement
+    from urvm.spatial import quat_from_euler_zyx
+
+    upsilon = np.diag([0.4, 0.5, 0.6, 0.7, 0.8, 0.9]) + np.triu(np.full((6, 6), 0.05), 1)
+    K_D = np.diag([10.0, 12.0, 14.0, 8.0, 9.0, 11.0]) + np.triu(np.full((6, 6), 1.5), 1)
+    assert not np.allclose(upsilon, upsilon.T) and not np.allclose(K_D, K_D.T)
+    assert not np.allclose(model.M @ upsilon, upsilon @ model.M)
+    smc = SlidingModeController(model, dt=0.02, upsilon=upsilon, K_D=K_D, uncertainty=0.0)
+    nj = len(model.arm_config)
+    tj = np.zeros(nj)
+
+    def law(eta, nu):
+        q = np.r_[eta[:3], quat_from_euler_zyx(*eta[3:]), np.zeros(nj)]
+        return smc.step(Measurement(t=0.0, q=q, v=np.r_[nu, np.zeros(nj)], eta=eta, nu=nu, tau_joint=tj))
+
+    h, z = 1e-6, np.zeros(6)
+    J_eta = np.column_stack([(law(h * e, z) - law(-h * e, z)) / (2 * h) for e in np.eye(6)])
+    J_nu = np.column_stack([(law(z, h * e) - law(z, -h * e)) / (2 * h) for e in np.eye(6)])
+    K_s = smc.hover_K_s(tj)
+    K_nu = K_D + K_s / smc.phi * np.eye(6) + model.M @ upsilon
+    K_eta = (K_D + K_s / smc.phi * np.eye(6) + model.D_lin) @ upsilon - model.K_restoring
+    np.testing.assert_allclose(smc.linear_gains(tj)[0], K_nu, rtol=1e-14, atol=1e-12 * np.abs(K_nu).max())
+    np.testing.assert_allclose(smc.linear_gains(tj)[1], K_eta, rtol=1e-14, atol=1e-12 * np.abs(K_eta).max())
+    np.testing.assert_allclose(-J_nu, K_nu, rtol=0, atol=1e-8 * np.abs(K_nu).max())
+    np.testing.assert_allclose(-J_eta, K_eta, rtol=0, atol=1e-8 * np.abs(K_eta).max())
+    # and r is Upsilon x_e itself: at a pure position error e1 = (0.3, -0.2, 0.1), level and at
+    # rest, x_e = (R^T e1, 0) with R = I, so r = Upsilon [-p; 0] for the measured position p
+    p = np.array([-0.3, 0.2, -0.1])
+    q = np.r_[p, 0.0, 0.0, 0.0, 1.0, np.zeros(nj)]
+    s, r, r_dot, _ = smc.sliding_variables(q, np.r_[p, z[:3]], z)
+    np.testing.assert_allclose(r, upsilon @ np.r_[-p, z[:3]], rtol=1e-15, atol=1e-15)
+    np.testing.assert_allclose(s, r, rtol=0, atol=0)  # s = r - nu, nu = 0
+
+
+def test_the_design_report_is_what_was_designed_in_json_numbers(model):
+    # design_report's docstring: kind "smc", the period and the gains, diagonals where diagonal
+    # (else the rows); beta = eps / (1 - eps) of the paper's 20 % (0.25); the JSON round trip
+    # gives back the same report (plain floats and lists, no arrays)
+    import json
+
+    smc = SlidingModeController(model, dt=0.05, upsilon=[0.4, 0.5, 0.6, 0.7, 0.8, 0.9], K_D=10.0, phi=0.3,
+                                eta_margin=2.0, disturbance_bound=7.0)
+    report = smc.design_report()
+    assert report == {"kind": "smc", "dt": 0.05, "upsilon": [0.4, 0.5, 0.6, 0.7, 0.8, 0.9], "K_D": [10.0] * 6,
+                      "phi": 0.3, "eta_margin": 2.0, "beta_A": pytest.approx(0.25, rel=1e-15),
+                      "beta_D": pytest.approx(0.25, rel=1e-15), "disturbance_bound": 7.0}
+    assert json.loads(json.dumps(report)) == report
+    full = np.diag([10.0, 12.0, 14.0, 8.0, 9.0, 11.0]) + np.triu(np.full((6, 6), 1.5), 1)
+    assert SlidingModeController(model, K_D=full).design_report()["K_D"] == full.tolist()
+
+
+@pytest.mark.parametrize("dt", [0.0, -0.02, np.inf, np.nan])
+def test_the_period_must_be_a_positive_finite_number_of_seconds(model, dt):
+    with pytest.raises(ControllerError, match="dt must be a positive number of seconds"):
+        SlidingModeController(model, dt=dt)
+
+
+@pytest.mark.parametrize("bound", [-1.0, np.inf, np.nan])
+def test_the_disturbance_bound_must_be_a_non_negative_number(model, bound):
+    with pytest.raises(ControllerError, match="disturbance_bound must be a non-negative number"):
+        SlidingModeController(model, disturbance_bound=bound)
+
+
+def test_the_literal_bound_takes_a_zero_disturbance_bound_but_no_other(model):
+    # switching_bound="literal" is the SVD bound of the model-error terms alone: a coupling bound
+    # would be the other reading, but 0 (no coupling bound) says the same as none at all
+    smc = SlidingModeController(model, switching_bound="literal", disturbance_bound=0.0)
+    assert smc.disturbance_bound == 0.0 and smc.eta_margin == 0.0
+    for bound in (1.0, 5.0):
+        with pytest.raises(ControllerError, match="takes no eta_margin"):
+            SlidingModeController(model, switching_bound="literal", disturbance_bound=bound)
+
+
+def test_without_added_mass_the_bound_has_no_acceleration_term(model):
+    # rho = beta_A sigma(M_A) (|r_dot| + sqrt(3) |nu| |r|) + beta_D sigma(D) |r| + d_bar
+    # (docs/controllers.md): with no added mass sigma(M_A) = 0, so rho does not depend on r_dot,
+    # and at nu = r = 0 it is d_bar alone (the given disturbance_bound)
+    no_added_mass = replace(model, M_A=np.zeros((6, 6)))
+    smc = SlidingModeController(no_added_mass, disturbance_bound=3.0)
+    z, tj = np.zeros(6), np.zeros(len(model.arm_config))
+    assert smc.bound(z, z, np.array([1.0, -2.0, 0.5, 0.3, 0.2, -0.1]), tj) == 3.0
+    nu, r = np.array([0.3, 0.1, 0.0, 0.0, 0.0, 0.2]), np.array([0.1, -0.2, 0.05, 0.0, 0.1, 0.0])
+    assert smc.bound(nu, r, 10.0 * r, tj) == smc.bound(nu, r, z, tj)
+    # the same model with its added mass has the term
+    assert SlidingModeController(model, disturbance_bound=3.0).bound(z, z, np.ones(6), tj) > 3.0
+
+
+@pytest.mark.parametrize("uncertainty", [0.2, (0.2, 0.0), (0.0, 0.3)])
+def test_the_bound_is_the_rho_of_the_step_and_its_closed_form(model, uncertainty):
+    # bound()'s docstring: rho, the bound of ||dM r_dot + dC r + dD r + d|| (docs/controllers.md)
+    #   rho = beta_A sigma(M_A) (|r_dot| + sqrt(3) |nu| |r|) + beta_D sigma(D(nu)) |r| + d_bar,
+    # beta = eps / (1 - eps), d_bar = the arm's restoring bound + |tau_joint| with no
+    # disturbance_bound. Against the same sum in NumPy (SVDs of M_A and of the model's D(nu))
+    # and against the rho the step computed inline at that state (last_rho). 1e-12 relative.
+    smc = SlidingModeController(model, dt=0.02, uncertainty=uncertainty)
+    nj = len(model.arm_config)
+    from urvm.control.base import Measurement
+
+    q = np.r_[0.2, -0.1, 0.05, 0.0, 0.0, np.sin(0.15), np.cos(0.15), np.zeros(nj)]  # 0.3 rad of yaw
+    eta = np.array([0.2, -0.1, 0.05, 0.0, 0.0, 0.3])
+    nu = np.array([0.4, -0.3, 0.2, 0.05, -0.1, 0.2])
+    tj = np.array([40.0, -5.0, 3.0])[:nj]
+    _s, r, r_dot, _ = smc.sliding_variables(q, eta, nu)
+    eps_A, eps_D = (uncertainty, uncertainty) if np.ndim(uncertainty) == 0 else uncertainty
+    beta_A, beta_D = eps_A / (1 - eps_A), eps_D / (1 - eps_D)
+    sigma_A = np.linalg.svd(model.M_A, compute_uv=False)[0]
+    sigma_D = np.linalg.svd(model.damping_matrix(nu), compute_uv=False)[0]
+    nr = np.linalg.norm(r)
+    expected = (beta_A * sigma_A * (np.linalg.norm(r_dot) + np.sqrt(3.0) * np.linalg.norm(nu) * nr)
+                + beta_D * sigma_D * nr + model.arm_restoring_bound + np.linalg.norm(tj))
+    assert smc.bound(nu, r, r_dot, tj) == pytest.approx(expected, rel=1e-12)
+    smc.step_reference(Measurement(t=0.0, q=q, v=np.r_[nu, np.zeros(nj)], eta=eta, nu=nu, tau_joint=tj))
+    assert smc.last_rho == pytest.approx(expected, rel=1e-12)
+    assert smc.last_K_s == pytest.approx(expected + smc.eta_margin, rel=1e-12)
