@@ -376,3 +376,50 @@ def test_the_recorded_wall_time_lies_within_the_callers_clock():
     res = simulate(_box(), 0.2, dt=0.01)
     outside = time.perf_counter() - start
     assert 0.0 <= res.meta["wall_time_s"] <= outside
+
+
+class _RecordingController(_CountingController):
+    """A surge push that grows with each call (so the vehicle moves), keeping every measurement."""
+
+    def __init__(self, dt):
+        super().__init__(dt)
+        self.seen = []
+
+    def step(self, m):
+        self.seen.append((m.t, m.q.copy(), m.v.copy(), np.array(m.tau_joint, dtype=float)))
+        return 20.0 * super().step(m)
+
+
+@pytest.mark.parametrize("ctrl_dt", [0.01, 0.03])
+def test_with_a_prescribed_motion_the_controller_measures_the_torques_it_needs_now(box_arm_system, ctrl_dt):
+    # simulate's docstring (joint_motion): the joints follow the motion and joint_torque is
+    # ignored; the torques recorded are those the motion needs. The controller's measurement
+    # of the joints' torques is the same quantity at the state it is given: at every control
+    # step tau_joint equals forward_dynamics_prescribed's torque at that state, that time's qdd
+    # and the actuators' wrench then, computed here independently (1e-9 relative: the same
+    # function at the same inputs, bit for bit in practice), and never the 99 N m of the
+    # ignored pilot, not even at t = 0.
+    from urvm.sim.simulator import simulate
+
+    system = box_arm_system
+    nj = system.nv - 6
+
+    def motion(t):
+        w = 2.0 * np.pi * 0.5
+        return (0.3 * np.sin(w * t) * np.ones(nj), 0.3 * w * np.cos(w * t) * np.ones(nj),
+                -0.3 * w**2 * np.sin(w * t) * np.ones(nj))
+
+    ctrl = _RecordingController(ctrl_dt)
+    res = simulate(system, 0.3, dt=0.01, controller=ctrl, joint_motion=motion, joint_torque=np.full(nj, 99.0),
+                   actuator=None)
+    assert len(ctrl.seen) == round(0.3 / ctrl_dt) + 1
+    for k, (t, q, v, tau_seen) in enumerate(ctrl.seen):
+        qj, qdj, qddj = motion(t)
+        np.testing.assert_array_equal(q[7:], qj)
+        np.testing.assert_array_equal(v[6:], qdj)
+        i = int(round(t / 0.01))
+        wrench = res.wrench_body[i]  # the actuators' wrench at that state (the ideal actuator: its command so far)
+        _, tau_needed = system.forward_dynamics_prescribed(q, v, qddj, wrench)
+        np.testing.assert_allclose(tau_seen, tau_needed, rtol=1e-9, atol=1e-9 * np.abs(tau_needed).max())
+        assert not np.any(tau_seen == 99.0)
+        np.testing.assert_allclose(res.tau_joint[i], tau_needed, rtol=1e-9, atol=1e-9 * np.abs(tau_needed).max())

@@ -41,7 +41,15 @@ def _no_quadratic(model):
                    Dlfs_flat=np.zeros((0, 0)), lfs_select=np.zeros(0, dtype=int), has_lfs=False)
 
 
-@pytest.mark.parametrize("variant", [_full_block, _no_quadratic])
+def _coupled_linear(model):
+    """The model with an unsymmetric linear damping (a sway force from surge speed only, 20 N s/m),
+    as a URDF's 6 x 6 linear damping may have: D_lin is taken as written, never symmetrized."""
+    D_lin = model.D_lin.copy()
+    D_lin[1, 0] += 20.0
+    return replace(model, D_lin=D_lin)
+
+
+@pytest.mark.parametrize("variant", [_full_block, _no_quadratic, _coupled_linear])
 def test_the_damping_matrix_is_the_models_for_every_damping_structure(model, variant):
     # Independent implementation: VehicleModel.damping_matrix (columns of D(nu) e_i from
     # damping_times) against the controller's own path, which takes a shortcut only for
@@ -196,3 +204,37 @@ def test_the_bound_is_the_rho_of_the_step_and_its_closed_form(model, uncertainty
     smc.step_reference(Measurement(t=0.0, q=q, v=np.r_[nu, np.zeros(nj)], eta=eta, nu=nu, tau_joint=tj))
     assert smc.last_rho == pytest.approx(expected, rel=1e-12)
     assert smc.last_K_s == pytest.approx(expected + smc.eta_margin, rel=1e-12)
+
+
+def test_an_unsymmetric_linear_damping_is_the_models_as_written(tmp_path):
+    # A URDF's 6 x 6 linear damping may couple the axes unsymmetrically (the parser asks only
+    # that its symmetric part dissipates); the plant applies it as written (hydro_table: the
+    # element's force is -X^T D_e X nu), so the controller's model must hold the same matrix,
+    # D_lin = A_e^T D_e A_e for the one vehicle element (A_e = X_ej at the root joint), not its
+    # symmetric part, and the sliding-mode law's D(nu) r must use it too.
+    from pathlib import Path
+
+    source = Path(__file__).resolve().parents[1] / "models" / "urdf" / "workclass_rov.urdf"
+    text = source.read_text()
+    diagonal = "<linear_damping>-74.82  -69.48  -728.4  -268.8  -309.77  -105</linear_damping>"
+    assert text.count(diagonal) == 1
+    D_e = np.diag([74.82, 69.48, 728.4, 268.8, 309.77, 105.0])
+    D_e[1, 0] = 20.0  # a sway force from surge speed alone
+    coupled = tmp_path / "coupled_rov.urdf"
+    coupled.write_text(text.replace(diagonal, "<linear_damping>" + " ".join(f"{-x:g}" for x in D_e.ravel()) + "</linear_damping>"))
+    plain_path = tmp_path / "plain_rov.urdf"
+    plain_path.write_text(text)
+    system = urvm.load_system(str(coupled))
+    (e,) = [el for el in system.system_model.elements if el.owner == "vehicle"]
+    plain_system = urvm.load_system(str(plain_path))
+    (e0,) = [el for el in plain_system.system_model.elements if el.owner == "vehicle"]
+    dD = e.linear_damping - e0.linear_damping  # the coupling, in the body frame (FRD: its sign may flip)
+    assert abs(dD[1, 0]) == pytest.approx(20.0, rel=1e-12) and np.count_nonzero(dD) == 1
+    m, plain = VehicleModel.from_system(system), VehicleModel.from_system(plain_system)
+    np.testing.assert_allclose(m.D_lin - plain.D_lin, e.X_ej.T @ dD @ e.X_ej, rtol=0, atol=1e-9)
+    assert not np.allclose(m.D_lin, m.D_lin.T)
+    smc = SlidingModeController(m, dt=0.02)
+    nu = np.array([0.4, -0.3, 0.2, 0.05, -0.1, 0.2])
+    D = m.damping_matrix(nu)
+    np.testing.assert_allclose(smc.damping_matrix(nu), D, rtol=1e-12, atol=1e-12 * np.abs(D).max())
+    assert smc.sigma_D(nu) == pytest.approx(np.linalg.svd(D, compute_uv=False)[0], rel=1e-12)

@@ -215,7 +215,7 @@ class SlidingModeController:
         blocks = model.Dq_blocks
         diagonal = all(np.allclose(b, np.diag(np.diag(b))) for b in blocks) and not model.has_lfs
         self._dq_diag = np.concatenate([np.diag(b) for b in blocks]) if (n_e and diagonal) else None
-        self._D_lin = 0.5 * (model.D_lin + model.D_lin.T)
+        self._D_lin = np.ascontiguousarray(model.D_lin, dtype=float)  # as it is: D_lin may couple axes unsymmetrically
         self._symmetric_D = diagonal and np.allclose(model.D_lin, model.D_lin.T)
         # D_q(nu) = sum_k w_k a_k a_k^T over the rows a_k of A (w = d_q |A nu|): one product
         # with the precomputed outer products P[k] = vec(a_k a_k^T).

@@ -223,7 +223,7 @@ class VehicleModel:
         except np.linalg.LinAlgError:
             raise ControllerError("the model's inertia matrix is not positive definite") from None
         return cls(
-            M=M, M_A=M_A, M_inv=M_inv, D_lin=0.5 * (D_lin + D_lin.T),
+            M=M, M_A=M_A, M_inv=M_inv, D_lin=_symmetric_if_round_off(D_lin),
             net_weight=(weight - buoy) * GRAVITY, first_moment=GRAVITY * moment, arm_config=arm_config.copy(),
             A_quad=A_quad, Dq_blocks=Dq_blocks, Dq_flat=Dq_flat, Dlfs_flat=Dlfs_flat, lfs_select=lfs_select,
             has_lfs=bool(np.any(Dlfs_flat)), include_arms=bool(include_arms), arm_restoring_bound=arm_bound, system=msys,
@@ -356,3 +356,11 @@ def coriolis_restoring(M, nu, r, e_z, model) -> np.ndarray:
             -(a0 * r1 - a1 * r0) - (a3 * r4 - a4 * r3) - (mx * ey - my * ex),
         ]
     )
+
+
+def _symmetric_if_round_off(D: np.ndarray) -> np.ndarray:
+    """``D`` symmetrized when it is symmetric up to round-off (the sums of ``A_e^T D_e A_e``),
+    else as it is: a linear damping written with unsymmetric coupling (a URDF may, as long as
+    its symmetric part dissipates) is what the plant applies, so it is the model's too."""
+    sym = 0.5 * (D + D.T)
+    return sym if np.allclose(D, D.T, rtol=0.0, atol=1e-12 * max(float(np.abs(D).max()), 1e-300)) else D

@@ -308,6 +308,11 @@ def simulate(
         else:
             qj, qdj, _ = joint_motion(t)
             q[7:], v[6:] = qj, qdj
+            if controller is not None and k % ctrl_every == 0:
+                # the controller measures the torques the motion needs now (not the pilot's, which
+                # joint_motion overrides, nor a hold from an earlier step)
+                start["a"] = accel(q, v, x, t)
+                hold["tau"] = hold["tau_needed"]
         if k % ctrl_every == 0:
             if controller is not None:
                 w = np.asarray(controller.step(measure(t, q, v, hold["tau"])), dtype=float)
