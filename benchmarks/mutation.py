@@ -83,7 +83,8 @@ MODULES: dict[str, tuple[str, ...]] = {
     **{f"urvm/control/hinf/{name}.py": ("tests/test_hinf_lmi.py", "tests/test_hinf_fast.py",
                                         "tests/test_mutation_kills_hinf_design.py",
                                         "tests/test_mutation_kills_hinf_partition.py",
-                                        "tests/test_mutation_kills_hinf_reduction.py")
+                                        "tests/test_mutation_kills_hinf_reduction.py",
+                                        "tests/test_mutation_kills_hinf_synthesis.py")
        for name in ("partition", "lmis", "reconstruction", "synthesis", "riccati", "norms")},
     # the kernels: held equal to their reference implementations
     "urvm/control/_smc_kernel.py": ("tests/test_smc.py::test_compiled_step_equals_the_reference_step",
@@ -239,6 +240,21 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
     Equivalent("urvm/control/combined.py", "AugAdd->Sub", "self._k += 1", "self._k += 1",
                "counting down samples the outer loop at k = 0, -N, -2N...: Python's % makes that every N steps too "
                "(both forms, the wrench and the set-point one)", count=2),
+    # the H-infinity norm's bisection (Bruinsma & Steinbuch 1990)
+    Equivalent("urvm/control/hinf/norms.py", "Lt->LtE", "np.abs(lam.real) < tol", "wi = np.sort(np.abs(lam[np.abs(lam.real) < tol].imag))",
+               "< and <= differ only for an eigenvalue whose real part is exactly 1e-8 max(1, |lambda|), a float no Hamiltonian hits"),
+    Equivalent("urvm/control/hinf/norms.py", "const 12->13", "12", "wi = np.unique(np.round(wi, 12))",
+               "the rounding only merges the two copies (+-j w) of a crossing: a copy left apart at 13 decimals adds a "
+               "frequency within 1e-12 rad/s of one already evaluated (the same sigma_max to round-off)"),
+    Equivalent("urvm/control/hinf/norms.py", "const 1->0", "1", "if wi.size == 1:",
+               "with one crossing the else branch gives no midpoint (wi[:-1] is empty) and concatenates wi: mids = wi as well"),
+    Equivalent("urvm/control/hinf/norms.py", "Gt->GtE", "mids > 0", "mids = np.where(mids > 0, mids",
+               "a midpoint is 0 only beside a crossing at w = 0, which needs the level (1 + 2 rtol) gam_lb to be a singular "
+               "value of G(0); gam_lb >= sigma_max(G(0)) (w = 0 is a starting frequency), so at most a round-off crossing, "
+               "and the interval (0, w1) then lies below the level: its midpoint can raise gam_lb by less than rtol"),
+    Equivalent("urvm/control/hinf/norms.py", "Gt->GtE", "g > gam_lb * (1.0 + rtol)", "if g > gam_lb * (1.0 + rtol):",
+               "> and >= differ only when sigma_max equals gam_lb (1 + rtol) exactly, a float no frequency hits (with "
+               "rtol = 0 it repeats the same level until max_iter: the same result)"),
 )
 
 
