@@ -255,6 +255,13 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
     Equivalent("urvm/control/hinf/norms.py", "Gt->GtE", "g > gam_lb * (1.0 + rtol)", "if g > gam_lb * (1.0 + rtol):",
                "> and >= differ only when sigma_max equals gam_lb (1 + rtol) exactly, a float no frequency hits (with "
                "rtol = 0 it repeats the same level until max_iter: the same result)"),
+    # the Riccati route's bisection
+    Equivalent("urvm/control/hinf/riccati.py", "const 0.0->1.0", "0.0", "a = np.linalg.norm((np.eye(p.p1) - P12) @ p.D11, 2) if p.D11.size else 0.0",
+               "D11 is never empty: _partition requires w and z (0 < ncon < inputs, 0 < nmeas < outputs), and the "
+               "regularized plants only add channels"),
+    Equivalent("urvm/control/hinf/riccati.py", "Gt->GtE", "hi > 100000000.0 * scale", "if point is not None or hi > 1e8 * scale:",
+               "the bracket's levels are max(2 lo, 1e-3 scale) 4^k: 1e-3 4^k is never 1e8 (4^k = 1e11 has no integer k), "
+               "and 2 lo 4^k equal to 1e8 scale is a float coincidence; > and >= differ only there"),
 )
 
 

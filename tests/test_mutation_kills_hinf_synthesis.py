@@ -158,3 +158,84 @@ def test_a_loop_that_is_not_well_posed_is_refused():
     K = control.ss([[-1.0]], [[1.0]], [[1.0]], [[1.0 / d22]])
     with pytest.raises(SynthesisError, match="not well posed"):
         closed_loop(P, K, 1, 1)
+
+
+# --------------------------------------------------------------------------------------
+# riccati: the bisection on the level
+# --------------------------------------------------------------------------------------
+
+
+def _design_plant(name: str):
+    from tests.test_hinf_fast import _problem
+    from urvm.control.hinf.partition import _partition, _scaled_design_plant
+
+    P, ny, nu = _problem(name)
+    return _scaled_design_plant(_partition(P, ny, nu), True)[0]
+
+
+@pytest.mark.parametrize("name", ["SGC97 Ex. 7", "1/(s(s+1)), paper weights", "S&P Ex. 2.17"])
+def test_the_levels_tested_are_counted_positive_and_bracketed_by_factors_of_four(name, monkeypatch):
+    # riccati_optimum's contract: n_tests is the number of levels tested (each one test of the
+    # two Riccati equations, _lmi_point), and the first bracket grows from the first guess
+    # max(2 lo, 1e-3 scale) by a factor 4 per unachievable level; a level is a bound on a
+    # norm, so every level tested is positive. Counted by wrapping _lmi_point.
+    from urvm.control.hinf import riccati
+
+    tested = []
+    true_point = riccati._lmi_point
+
+    def counting(p, gamma):
+        point = true_point(p, gamma)
+        tested.append((float(gamma), point is not None))
+        return point
+
+    monkeypatch.setattr(riccati, "_lmi_point", counting)
+    p = _design_plant(name)
+    g, _, _, _, n_tests = riccati.riccati_optimum(p)
+    assert n_tests == len(tested)
+    assert all(level > 0 for level, _ in tested)
+    first = next(k for k, (_, ok) in enumerate(tested) if ok)
+    assert first >= 1  # the first guess is below the optimum on both problems
+    for k in range(first):
+        assert tested[k + 1][0] == pytest.approx(4.0 * tested[k][0], rel=1e-12)
+    # max_iter is the "maximum number of levels tested in all", over every size of the channels;
+    # the level found within a smaller budget is still an achievable one, and no better than the
+    # full bisection's (to its bracket, 1e-4)
+    for budget in (first + 1, first + 4, first + 9, n_tests - 1):
+        tested.clear()
+        g_short, _, _, eps_rel, n_short = riccati.riccati_optimum(p, max_iter=budget)
+        assert n_short == len(tested) <= budget
+        assert g_short >= g * (1 - 1e-4)
+        assert true_point(riccati._regularized(p, eps_rel)[0], g_short) is not None
+
+
+def test_the_kept_channel_size_is_one_of_the_sizes_tried():
+    # riccati_optimum returns the relative size of the fictitious channels that gave the level:
+    # a size, positive, and the one whose own bisection gives that level. On SGC97 Ex. 7 (a
+    # regular plant: the channels change the level by about eps^2) the first size is kept.
+    from urvm.control.hinf import riccati
+
+    p = _design_plant("SGC97 Ex. 7")
+    g, _, _, eps_rel, _ = riccati.riccati_optimum(p)
+    assert eps_rel > 0 and eps_rel == max(riccati.DEFAULT_EPSILONS)
+    assert riccati.riccati_optimum(p, eps_sequence=(eps_rel,))[0] == g
+
+
+def test_a_smaller_channel_size_is_pursued_while_it_improves_and_the_budget_is_used_up(monkeypatch):
+    # S&P Ex. 2.17: its weight's pole at -1e-3 makes the level of the 1e-4 channels far above the
+    # optimum, so the next size (1e-5) improves it: riccati_optimum tests that size at
+    # (1 - improvement) times the best level, then a narrow bracket at (1 - 20 improvement), and
+    # bisects. The level found is SLICOT's (tests/test_hinf_fast.py), below the 1e-4 level. With
+    # a budget of exactly the first size's tests plus two, those two tests still run (max_iter
+    # is the number of levels tested in all) and already improve on the first size's level.
+    from urvm.control.hinf import riccati
+    from tests.test_hinf_lmi import SP_DESIGN1_SLICOT
+
+    p = _design_plant("S&P Ex. 2.17")
+    g1, _, _, _, n1 = riccati.riccati_optimum(p, eps_sequence=(1e-4,))
+    g, _, _, eps_rel, n_tests = riccati.riccati_optimum(p)
+    assert eps_rel < 1e-4 and g < 0.5 * g1
+    assert g == pytest.approx(SP_DESIGN1_SLICOT, rel=1e-3)
+    g2, _, _, eps2, n2 = riccati.riccati_optimum(p, max_iter=n1 + 2)
+    assert n2 == n1 + 2 and eps2 == 1e-5
+    assert g2 < g1 * (1 - 0.5e-3)

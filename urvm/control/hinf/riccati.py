@@ -277,5 +277,7 @@ def riccati_optimum(p: _Plant, *, eps_sequence=DEFAULT_EPSILONS, rtol: float = D
         g, point, k = _bisect(pe, lo, hi, point, rtol, max_iter - n_tests)
         n_tests += k
         best = (g, point, eps_rel)
+        if n_tests + 2 > max_iter:  # the next size's two first tests would overrun the budget
+            break
     g, (R, S), eps_rel = best
     return float(g), R, S, float(eps_rel), n_tests
