@@ -239,3 +239,138 @@ def test_a_smaller_channel_size_is_pursued_while_it_improves_and_the_budget_is_u
     g2, _, _, eps2, n2 = riccati.riccati_optimum(p, max_iter=n1 + 2)
     assert n2 == n1 + 2 and eps2 == 1e-5
     assert g2 < g1 * (1 - 0.5e-3)
+
+
+# --------------------------------------------------------------------------------------
+# lmis: the LMI stages
+# --------------------------------------------------------------------------------------
+
+
+def _two_integrator_plant() -> control.StateSpace:
+    """The paper's mixed-sensitivity plant of G = diag(1/(s(s+1)), 2/(s(s+2))): two references
+    and four performance outputs (m1 = 2, p1 = 4), two integrators."""
+    from urvm.control.hinf.mixed_sensitivity import mixed_sensitivity_plant, paper_weights
+
+    s = control.tf([1, 0], [1])
+    G = control.append(control.ss(1 / (s * (s + 1))), control.ss(2 / (s * (s + 2))))
+    return mixed_sensitivity_plant(G, *paper_weights())
+
+
+def test_the_pole_region_of_a_two_channel_plant():
+    # The MIMO twin of tests/test_hinf_lmi.py::test_pole_region_moves_slow_poles: the optimal
+    # design leaves a closed-loop pole near 0 (the integrators); the Chilali-Gahinet region
+    # Re(s) < -alpha moves it. The change-of-variables LMI has gamma I_m1 and gamma I_p1 blocks
+    # of size 2 and 4 here. Checked: the poles in the region, a level no better than the
+    # unconstrained optimum (the region only adds constraints; 1e-3 solver slack), and the
+    # reported level against a dense sweep of the closed loop (tests/test_hinf_lmi.py).
+    from urvm.control.hinf import hinfsyn_lmi
+
+    from tests.test_hinf_lmi import assert_closed_loop_ok
+
+    P = _two_integrator_plant()
+    _, _, gam0, rep0 = hinfsyn_lmi(P, 2, 2)
+    alpha = 5e-4
+    assert rep0.max_pole_real > -alpha
+    K, CL, gam, rep = hinfsyn_lmi(P, 2, 2, pole_region=alpha)
+    assert rep.formulation == "change-of-variables" and rep.pole_region == alpha
+    assert rep.max_pole_real < -alpha
+    assert gam >= gam0 * (1 - 1e-3)
+    assert_closed_loop_ok(P, K, gam, 2, 2)
+
+
+@pytest.mark.parametrize("name", ["SGC97 Ex. 7", "S&P Ex. 2.17"])
+def test_the_pole_region_of_the_open_left_half_plane_costs_nothing(name):
+    # Re(s) < -0 is implied by the bounded-real LMI (its Lyapunov matrix proves the loop
+    # stable), and the change-of-variables form of that LMI is equivalent to the elimination
+    # form (Gahinet & Apkarian 1994; Scherer, Gahinet & Chilali 1997): with alpha = 0 the region
+    # LMI adds nothing, so the optimal level is the elimination LMI's (SLICOT's for these
+    # plants). 1e-3: the two SDPs' solver tolerances. SGC97's A is unstable and not symmetric
+    # (its design plant too), S&P's nearly singular (the weight's pole at -1e-3).
+    from urvm.control.hinf import hinfsyn_lmi
+    from tests.test_hinf_fast import _problem
+    from tests.test_hinf_lmi import assert_closed_loop_ok
+
+    P, ny, nu = _problem(name)
+    _, _, _, rep0 = hinfsyn_lmi(P, ny, nu)
+    K, _, gam, rep = hinfsyn_lmi(P, ny, nu, pole_region=0.0)
+    assert rep.formulation == "change-of-variables"
+    assert rep.gamma_opt == pytest.approx(rep0.gamma_opt, rel=1e-3)
+    assert rep.max_pole_real < 0
+    assert_closed_loop_ok(P, K, gam, ny, nu)
+
+
+def test_the_centred_re_solve_at_the_design_level_alone(monkeypatch):
+    # The second route of a pole-region design: the analytic centre of the change-of-variables
+    # LMIs at gamma_design (trace(X + Y) <= tau), used when the optimum's controller fails the
+    # check. Forced here as the only route, on the two-channel plant (gamma I blocks of size 2
+    # and 4): its controller must satisfy the design (the poles in the region, the closed-loop
+    # norm at most gamma_design, 1e-3) and the sweep.
+    from urvm.control.hinf import hinfsyn_lmi, synthesis
+    from tests.test_hinf_lmi import assert_closed_loop_ok
+
+    monkeypatch.setattr(synthesis, "_attempts", lambda pole_region: ("change-of-variables",))
+    P = _two_integrator_plant()
+    alpha = 5e-4
+    K, _, gam, rep = hinfsyn_lmi(P, 2, 2, pole_region=alpha)
+    assert rep.reconstruction == "change-of-variables" and rep.failed_condition is None
+    assert rep.max_pole_real < -alpha
+    assert gam <= rep.gamma_design * (1 + 1e-3)
+    assert_closed_loop_ok(P, K, gam, 2, 2)
+
+
+def _plant_of(A, B1, B2, C1, C2, D11, D12, D21):
+    from urvm.control.hinf.partition import _Plant
+
+    A, B1, B2, C1, C2, D11, D12, D21 = (np.atleast_2d(np.asarray(M, dtype=float)) for M in (A, B1, B2, C1, C2, D11, D12, D21))
+    return _Plant(A, B1, B2, C1, C2, D11, D12, D21, np.zeros((C2.shape[0], B2.shape[1])))
+
+
+def test_the_strictness_margin_is_relative_to_the_largest_entry():
+    # _margin's docstring: 1e-9 relative to the size of the data, i.e. 1e-9 max(1, max |entry|)
+    # over the eight blocks: scaling every block by 1e3 scales the margin by 1e3; data below 1
+    # keep the floor 1e-9.
+    from urvm.control.hinf.lmis import _margin
+
+    blocks = ([[-1.0, 2.0], [0.0, -3.0]], [[1.0], [0.5]], [[0.0], [1.0]], [[1.0, 0.0]], [[0.0, 1.0]], [[0.0]], [[1.0]], [[1.0]])
+    p = _plant_of(*blocks)
+    assert _margin(p) == pytest.approx(3e-9, rel=1e-12)
+    assert _margin(_plant_of(*(1e3 * np.asarray(M) for M in blocks))) == pytest.approx(3e-6, rel=1e-12)
+    assert _margin(_plant_of(*(1e-3 * np.asarray(M) for M in blocks))) == pytest.approx(1e-9, rel=1e-12)
+
+
+def test_the_residual_of_small_violated_lmis_is_their_largest_eigenvalue():
+    # _elimination_residual: the worst violation relative to the size of the entries, with a
+    # floor of 1, so LMIs whose entries are all below 1 are measured absolutely. Here a slightly
+    # unstable one-state plant with data of 0.05 and R = S = 2 (the coupling holds): both
+    # elimination LMIs are violated; their largest eigenvalues come from riccati's numpy twin
+    # of the same matrices (elimination_margins), 1e-9.
+    from urvm.control.hinf.lmis import _elimination_residual
+    from urvm.control.hinf.riccati import elimination_margins
+
+    p = _plant_of([[0.05]], [[0.05]], [[0.0]], [[0.05], [0.0]], [[0.0]], [[0.0], [0.0]], [[0.0], [0.05]], [[0.05]])
+    R = S = np.array([[2.0]])
+    gamma = 0.05
+    m1, m2 = elimination_margins(p, R, S, gamma)
+    assert m1 < 0 and m2 < 0
+    assert _elimination_residual(p, R, S, gamma) == pytest.approx(max(-m1, -m2), rel=1e-9)
+
+
+def test_strictifying_keeps_half_the_margins_when_c1_dwarfs_a():
+    # _strictify's guarantee: the steps dR = m1 / (2 |A| + 2 |C1|), dS = m2 / (2 |A| + 2 |B1|)
+    # change each projected LMI by at most (2 |A| + |C1|) dR < m1 (triangle inequality), so the
+    # last factor 0.25 keeps at least 3/4 of each margin, for any data. Here a slow one-state
+    # plant whose performance output C1 = 300 dwarfs |A| = 0.01: the Riccati point at 1.05 x
+    # the Riccati level (strict there) is strictified, keeping half its margins, with the
+    # coupling strict.
+    from urvm.control.hinf import lmis, riccati
+
+    p = _plant_of([[-0.01]], [[1.0]], [[1.0]], [[300.0], [0.0]], [[1.0]], [[0.0], [0.0]], [[0.0], [1.0]], [[1.0]])
+    g, R, S, _, _ = riccati.riccati_optimum(p)
+    gamma = 1.05 * g
+    m1, m2 = riccati.elimination_margins(p, R, S, gamma)
+    assert m1 > 0 and m2 > 0
+    R1, S1 = lmis._strictify(p, R, S, gamma, margins=riccati.elimination_margins)
+    k1, k2 = riccati.elimination_margins(p, R1, S1, gamma)
+    assert k1 >= 0.5 * m1 and k2 >= 0.5 * m2
+    assert np.linalg.eigvalsh(R1 - R).min() > 0 and np.linalg.eigvalsh(S1 - S).min() > 0
+    assert np.linalg.eigvals(R1 @ S1).real.min() > 1.0
