@@ -262,6 +262,13 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
     Equivalent("urvm/control/hinf/riccati.py", "Gt->GtE", "hi > 100000000.0 * scale", "if point is not None or hi > 1e8 * scale:",
                "the bracket's levels are max(2 lo, 1e-3 scale) 4^k: 1e-3 4^k is never 1e8 (4^k = 1e11 has no integer k), "
                "and 2 lo 4^k equal to 1e8 scale is a float coincidence; > and >= differ only there"),
+    # the LMI stages
+    Equivalent("urvm/control/hinf/lmis.py", "Or->And", "R.value is None or g.value is None", "if R.value is None or g.value is None:",
+               "verify runs only after an 'optimal' status, when cvxpy has set every variable's value: R.value and "
+               "g.value are None together or not at all"),
+    Equivalent("urvm/control/hinf/lmis.py", "const 1e-300->-1e-300", "1e-300", "floor = 1e-12 * max(lam.max(), 1e-300)",
+               "R is positive definite at every point balanced (the coupling [R, I; I, S] >= 0 of the LMI and Riccati "
+               "points gives R >= S^-1 > 0): lam.max() > 1e-300, so the floor is 1e-12 lam.max() either way"),
 )
 
 

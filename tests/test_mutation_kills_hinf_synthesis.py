@@ -355,22 +355,50 @@ def test_the_residual_of_small_violated_lmis_is_their_largest_eigenvalue():
     assert _elimination_residual(p, R, S, gamma) == pytest.approx(max(-m1, -m2), rel=1e-9)
 
 
-def test_strictifying_keeps_half_the_margins_when_c1_dwarfs_a():
-    # _strictify's guarantee: the steps dR = m1 / (2 |A| + 2 |C1|), dS = m2 / (2 |A| + 2 |B1|)
-    # change each projected LMI by at most (2 |A| + |C1|) dR < m1 (triangle inequality), so the
-    # last factor 0.25 keeps at least 3/4 of each margin, for any data. Here a slow one-state
-    # plant whose performance output C1 = 300 dwarfs |A| = 0.01: the Riccati point at 1.05 x
-    # the Riccati level (strict there) is strictified, keeping half its margins, with the
-    # coupling strict.
+def _slow_plant_with_a_large_output():
+    """One slow state (A = -0.01) whose performance output C1 = 300 dwarfs |A|."""
+    return _plant_of([[-0.01]], [[1.0]], [[1.0]], [[300.0], [0.0]], [[1.0]], [[0.0], [0.0]], [[0.0], [1.0]], [[1.0]])
+
+
+@pytest.mark.parametrize("name", ["C1 dwarfs A", "S&P Ex. 2.17"])
+def test_strictifying_keeps_half_the_margins(name):
+    # _strictify's contract: R + dR I, S + dS I with both projected LMIs keeping at least half
+    # their margins and the coupling strict. Its steps dR = m1 / (2 |A| + 2 |C1|), dS = m2 /
+    # (2 |A| + 2 |B1|) change each LMI by at most (2 |A| + |C1|) dR < m1 (triangle inequality),
+    # so the last factor 0.25 keeps 3/4 of each margin for any data, and larger factors are
+    # taken only when they keep half. On both plants here (a slow state under a large output;
+    # the S&P design plant) the factor 10 would leave L1 violated or nearly so. The point: the
+    # Riccati one at 1.2 x the Riccati level (strict there).
     from urvm.control.hinf import lmis, riccati
 
-    p = _plant_of([[-0.01]], [[1.0]], [[1.0]], [[300.0], [0.0]], [[1.0]], [[0.0], [0.0]], [[0.0], [1.0]], [[1.0]])
+    p = _slow_plant_with_a_large_output() if name == "C1 dwarfs A" else _design_plant(name)
     g, R, S, _, _ = riccati.riccati_optimum(p)
-    gamma = 1.05 * g
-    m1, m2 = riccati.elimination_margins(p, R, S, gamma)
-    assert m1 > 0 and m2 > 0
-    R1, S1 = lmis._strictify(p, R, S, gamma, margins=riccati.elimination_margins)
-    k1, k2 = riccati.elimination_margins(p, R1, S1, gamma)
-    assert k1 >= 0.5 * m1 and k2 >= 0.5 * m2
-    assert np.linalg.eigvalsh(R1 - R).min() > 0 and np.linalg.eigvalsh(S1 - S).min() > 0
-    assert np.linalg.eigvals(R1 @ S1).real.min() > 1.0
+    for gamma in (1.02 * g, 1.2 * g):
+        m1, m2 = riccati.elimination_margins(p, R, S, gamma)
+        assert m1 > 0 and m2 > 0
+        R1, S1 = lmis._strictify(p, R, S, gamma, margins=riccati.elimination_margins)
+        k1, k2 = riccati.elimination_margins(p, R1, S1, gamma)
+        assert k1 >= 0.5 * m1 and k2 >= 0.5 * m2
+        assert np.linalg.eigvalsh(R1 - R).min() > 0 and np.linalg.eigvalsh(S1 - S).min() > 0
+        assert np.sqrt(np.linalg.eigvals(R1 @ S1).real.min()) > 1.0 + 1e-9
+
+
+def test_a_tight_coupling_without_room_in_the_lmis_is_refused():
+    # A self-dual one-state plant (A = -1, B2 = C2 = 1, B1 = C1' = [1, 0], D12 = D21' = [0, 1])
+    # with R = S = 1: the coupling [R, I; I, S] is singular (tight). The projected LMIs at R = 1
+    # reduce (Schur complement, by hand) to -1 - gamma / 2 + 1 / gamma < 0, i.e. gamma > sqrt(3)
+    # - 1, the same for L2 by the duality. Just above that level the margins are ~1e-13, so no
+    # perturbation that keeps half of them moves the coupling 1e-9 from singular: refused (the
+    # reconstruction inverts I - S R). At 1.001 x that level it is made strict.
+    from urvm.control.hinf import lmis, riccati
+
+    p = _plant_of([[-1.0]], [[1.0, 0.0]], [[1.0]], [[1.0], [0.0]], [[1.0]], np.zeros((2, 2)), [[0.0], [1.0]], [[0.0, 1.0]])
+    R = S = np.eye(1)
+    g_star = np.sqrt(3.0) - 1.0
+    assert min(riccati.elimination_margins(p, R, S, g_star * (1 - 1e-6))) < 0
+    m1, m2 = riccati.elimination_margins(p, R, S, g_star * (1 + 1e-12))
+    assert 0 < m1 < 1e-9 and m1 == pytest.approx(m2, rel=1e-3)
+    with pytest.raises(SynthesisError, match=r"coupling \[R, I; I, S\] of the optimal-level solution is violated"):
+        lmis._strictify(p, R, S, g_star * (1 + 1e-12), margins=riccati.elimination_margins)
+    R1, S1 = lmis._strictify(p, R, S, 1.001 * g_star, margins=riccati.elimination_margins)
+    assert float(R1[0, 0] * S1[0, 0]) > 1.0 + 2e-9
