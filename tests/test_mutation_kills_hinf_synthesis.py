@@ -402,3 +402,70 @@ def test_a_tight_coupling_without_room_in_the_lmis_is_refused():
         lmis._strictify(p, R, S, g_star * (1 + 1e-12), margins=riccati.elimination_margins)
     R1, S1 = lmis._strictify(p, R, S, 1.001 * g_star, margins=riccati.elimination_margins)
     assert float(R1[0, 0] * S1[0, 0]) > 1.0 + 2e-9
+
+
+# --------------------------------------------------------------------------------------
+# synthesis: hinfsyn_lmi and its report
+# --------------------------------------------------------------------------------------
+
+
+def test_a_margin_of_one_is_allowed_and_one_below_is_refused():
+    # hinfsyn_lmi's gamma_margin "must be >= 1": 1 (the controller at the optimal level itself,
+    # then the larger margins 1.05, 1.2, 1.5 if it fails the check) is accepted; 0.99 is refused
+    # before any solve. S&P Ex. 2.17: the achieved level lies in [gamma_opt, gamma_design].
+    from urvm.control.hinf import hinfsyn_lmi
+    from tests.test_hinf_lmi import sp_design1_plant
+
+    P = sp_design1_plant()
+    _, _, gam, rep = hinfsyn_lmi(P, 1, 1, gamma_margin=1.0)
+    assert min(abs(rep.gamma_design / rep.gamma_opt - m) for m in (1.0, 1.05, 1.2, 1.5)) < 1e-12
+    assert rep.gamma_opt * (1 - 1e-3) <= gam <= rep.gamma_design * (1 + 1e-3)
+    with pytest.raises(SynthesisError, match="gamma_margin = 0.99 must be >= 1"):
+        hinfsyn_lmi(P, 1, 1, gamma_margin=0.99)
+
+
+def test_the_number_of_lmi_unknowns_is_reported():
+    # SynthesisReport.n_lmi_variables: the elimination form's unknowns are R, S (symmetric,
+    # n (n + 1) / 2 each) and gamma: n (n + 1) + 1; the change-of-variables form adds Ah (n x n),
+    # Bh (n x p2), Ch (m2 x n) and Dh (m2 x p2). The Riccati route solves no SDP: 0. Counted
+    # here from the cvxpy problem sizes would be the same sums; written out for S&P Ex. 2.17
+    # (n = 4, one measurement and one control).
+    from urvm.control.hinf import hinfsyn_lmi
+    from tests.test_hinf_lmi import sp_design1_plant
+
+    P = sp_design1_plant()
+    n = P.nstates
+    assert n == 4
+    assert hinfsyn_lmi(P, 1, 1)[3].n_lmi_variables == n * (n + 1) + 1 == 21
+    assert hinfsyn_lmi(P, 1, 1, pole_region=0.0)[3].n_lmi_variables == 21 + n * n + n + n + 1
+    assert hinfsyn_lmi(P, 1, 1, method="riccati")[3].n_lmi_variables == 0
+
+
+def test_the_riccati_route_reports_the_points_that_failed_before_the_one_kept(monkeypatch):
+    # SynthesisReport.failed_condition: "the attempts that failed before the one that succeeded".
+    # The Riccati route tries the best level's point first, then those of 10x and 100x larger
+    # channels within RICCATI_RETRY_SPREAD of it. The first point's strictification is made to
+    # fail here (SGC97 Ex. 7, a regular plant: the 10x channels give the same level to ~eps^2),
+    # so the next point is kept, its size in the status and the failure in failed_condition;
+    # the controller still passes the closed-loop check.
+    from urvm.control.hinf import hinfsyn_lmi, synthesis
+    from tests.test_hinf_lmi import SGC97_SLICOT, assert_closed_loop_ok, sgc97_example7_plant
+
+    calls = []
+    true_strictify = synthesis._strictify
+
+    def first_fails(*args, **kw):
+        calls.append(args[3])
+        if len(calls) == 1:
+            raise SynthesisError("made to fail")
+        return true_strictify(*args, **kw)
+
+    monkeypatch.setattr(synthesis, "_strictify", first_fails)
+    P = sgc97_example7_plant()
+    K, _, gam, rep = hinfsyn_lmi(P, 1, 1, method="riccati")
+    assert rep.method == "riccati" and rep.method_note is None
+    assert rep.failed_condition == "eps = 0.0001: made to fail"
+    assert rep.status.endswith("eps = 0.001")
+    assert len(calls) == 2 and calls[0] == calls[1] == rep.gamma_design
+    assert gam == pytest.approx(SGC97_SLICOT, rel=0.02)
+    assert_closed_loop_ok(P, K, gam, 1, 1)
