@@ -469,3 +469,30 @@ def test_the_riccati_route_reports_the_points_that_failed_before_the_one_kept(mo
     assert len(calls) == 2 and calls[0] == calls[1] == rep.gamma_design
     assert gam == pytest.approx(SGC97_SLICOT, rel=0.02)
     assert_closed_loop_ok(P, K, gam, 1, 1)
+
+
+def test_the_closed_loop_check_of_a_candidate_controller():
+    # _judge's contract: a failure is None when the loop is internally stable, inside the pole
+    # region (to 1e-6 of alpha: the LMI region is strict only to its margin) and its norm at most
+    # the design level (to 1e-3); otherwise it names the reason. A one-state plant x' = -x + w + u,
+    # z = y = x under u = k y: the closed-loop pole is k - 1 and the norm 1 / (1 - k) (a first-
+    # order lag, at w = 0).
+    from urvm.control.hinf.synthesis import _judge
+
+    P = control.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [1.0]], np.zeros((2, 2)))
+
+    def static(k):
+        return control.ss(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), [[k]])
+
+    # unstable, though slowly: pole at +0.5, named as such
+    _, slow, g, w, bad = _judge(P, static(1.5), 1, 1, 10.0, None)
+    assert slow == pytest.approx(0.5) and g == np.inf and np.isnan(w)
+    assert bad == "the closed loop is unstable (pole at 0.5+0j)"
+    # stable with its norm exactly the design level: accepted; 2 % above it: refused
+    _, slow, g, w, bad = _judge(P, static(-1.0), 1, 1, 0.5, None)
+    assert slow == pytest.approx(-2.0) and g == pytest.approx(0.5, rel=1e-9) and w == 0.0 and bad is None
+    bad = _judge(P, static(-1.0), 1, 1, 0.49, None)[4]
+    assert bad.startswith("the closed-loop norm 0.5 exceeds the design level 0.49")
+    # the pole exactly on the region's boundary Re(s) = -alpha: inside; 1 % beyond it: outside
+    assert _judge(P, static(0.5), 1, 1, 10.0, 0.5)[4] is None
+    assert _judge(P, static(0.5), 1, 1, 10.0, 0.505)[4] == "pole -0.5+0j is outside Re(s) < -0.505"
