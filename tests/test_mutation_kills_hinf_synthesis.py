@@ -3,25 +3,27 @@
 implementations: mutation testing found their properties unpinned where the suite's problems
 happen to be easy (docs/develop.md, "Mutation testing").
 
-References: the resonance peak of a second-order system, ``1 / (2 zeta sqrt(1 - zeta^2))`` at
-``wn sqrt(1 - 2 zeta^2)`` (any control textbook, e.g. Ogata, *Modern Control Engineering*,
-section 8-2); ``1 / (s + a)`` has norm ``1 / a`` at ``w = 0``; python-control's ``lft`` for the
-closed loop; a dense frequency sweep (``tests/test_hinf_lmi.py::sweep_norm``) for norms without
-a closed form.
+References: the resonant peak of a second-order system, ``1 / (2 zeta sqrt(1 - zeta^2))`` at
+``wn sqrt(1 - 2 zeta^2)`` (the resonant peak M_r of any control textbook, e.g. Ogata, *Modern
+Control Engineering*, the frequency-response chapter); ``1 / (s + a)`` has norm ``1 / a`` at
+``w = 0``; python-control's ``lft`` for the closed loop; a dense frequency sweep
+(``tests/test_hinf_lmi.py::sweep_norm``) for norms without a closed form; SLICOT's levels
+(``tests/test_hinf_lmi.py``) for the Riccati and pole-region optima; projected bounded-real LMIs
+worked out by hand (a Schur complement) for a one-state plant; riccati's numpy twin of the
+elimination LMIs (``elimination_margins``) for their eigenvalues. Tolerances are stated where a
+test has one.
 """
 
 from __future__ import annotations
 
+import control
 import numpy as np
 import pytest
 
-import control
-
+from tests.test_hinf_lmi import sweep_norm
 from urvm.control.hinf import norms
 from urvm.control.hinf.norms import closed_loop, hinf_norm
 from urvm.errors import SynthesisError
-
-from tests.test_hinf_lmi import sweep_norm
 
 pytestmark = pytest.mark.filterwarnings("ignore:connect\\(\\) is deprecated:FutureWarning")
 
@@ -228,12 +230,12 @@ def test_a_smaller_channel_size_is_pursued_while_it_improves_and_the_budget_is_u
     # bisects. The level found is SLICOT's (tests/test_hinf_fast.py), below the 1e-4 level. With
     # a budget of exactly the first size's tests plus two, those two tests still run (max_iter
     # is the number of levels tested in all) and already improve on the first size's level.
-    from urvm.control.hinf import riccati
     from tests.test_hinf_lmi import SP_DESIGN1_SLICOT
+    from urvm.control.hinf import riccati
 
     p = _design_plant("S&P Ex. 2.17")
     g1, _, _, _, n1 = riccati.riccati_optimum(p, eps_sequence=(1e-4,))
-    g, _, _, eps_rel, n_tests = riccati.riccati_optimum(p)
+    g, _, _, eps_rel, _ = riccati.riccati_optimum(p)
     assert eps_rel < 1e-4 and g < 0.5 * g1
     assert g == pytest.approx(SP_DESIGN1_SLICOT, rel=1e-3)
     g2, _, _, eps2, n2 = riccati.riccati_optimum(p, max_iter=n1 + 2)
@@ -249,7 +251,10 @@ def test_a_smaller_channel_size_is_pursued_while_it_improves_and_the_budget_is_u
 def _two_integrator_plant() -> control.StateSpace:
     """The paper's mixed-sensitivity plant of G = diag(1/(s(s+1)), 2/(s(s+2))): two references
     and four performance outputs (m1 = 2, p1 = 4), two integrators."""
-    from urvm.control.hinf.mixed_sensitivity import mixed_sensitivity_plant, paper_weights
+    from urvm.control.hinf.mixed_sensitivity import (
+        mixed_sensitivity_plant,
+        paper_weights,
+    )
 
     s = control.tf([1, 0], [1])
     G = control.append(control.ss(1 / (s * (s + 1))), control.ss(2 / (s * (s + 2))))
@@ -263,15 +268,14 @@ def test_the_pole_region_of_a_two_channel_plant():
     # of size 2 and 4 here. Checked: the poles in the region, a level no better than the
     # unconstrained optimum (the region only adds constraints; 1e-3 solver slack), and the
     # reported level against a dense sweep of the closed loop (tests/test_hinf_lmi.py).
-    from urvm.control.hinf import hinfsyn_lmi
-
     from tests.test_hinf_lmi import assert_closed_loop_ok
+    from urvm.control.hinf import hinfsyn_lmi
 
     P = _two_integrator_plant()
     _, _, gam0, rep0 = hinfsyn_lmi(P, 2, 2)
     alpha = 5e-4
     assert rep0.max_pole_real > -alpha
-    K, CL, gam, rep = hinfsyn_lmi(P, 2, 2, pole_region=alpha)
+    K, _, gam, rep = hinfsyn_lmi(P, 2, 2, pole_region=alpha)
     assert rep.formulation == "change-of-variables" and rep.pole_region == alpha
     assert rep.max_pole_real < -alpha
     assert gam >= gam0 * (1 - 1e-3)
@@ -286,9 +290,9 @@ def test_the_pole_region_of_the_open_left_half_plane_costs_nothing(name):
     # LMI adds nothing, so the optimal level is the elimination LMI's (SLICOT's for these
     # plants). 1e-3: the two SDPs' solver tolerances. SGC97's A is unstable and not symmetric
     # (its design plant too), S&P's nearly singular (the weight's pole at -1e-3).
-    from urvm.control.hinf import hinfsyn_lmi
     from tests.test_hinf_fast import _problem
     from tests.test_hinf_lmi import assert_closed_loop_ok
+    from urvm.control.hinf import hinfsyn_lmi
 
     P, ny, nu = _problem(name)
     _, _, _, rep0 = hinfsyn_lmi(P, ny, nu)
@@ -305,8 +309,8 @@ def test_the_centred_re_solve_at_the_design_level_alone(monkeypatch):
     # check. Forced here as the only route, on the two-channel plant (gamma I blocks of size 2
     # and 4): its controller must satisfy the design (the poles in the region, the closed-loop
     # norm at most gamma_design, 1e-3) and the sweep.
-    from urvm.control.hinf import hinfsyn_lmi, synthesis
     from tests.test_hinf_lmi import assert_closed_loop_ok
+    from urvm.control.hinf import hinfsyn_lmi, synthesis
 
     monkeypatch.setattr(synthesis, "_attempts", lambda pole_region: ("change-of-variables",))
     P = _two_integrator_plant()
@@ -413,8 +417,8 @@ def test_a_margin_of_one_is_allowed_and_one_below_is_refused():
     # hinfsyn_lmi's gamma_margin "must be >= 1": 1 (the controller at the optimal level itself,
     # then the larger margins 1.05, 1.2, 1.5 if it fails the check) is accepted; 0.99 is refused
     # before any solve. S&P Ex. 2.17: the achieved level lies in [gamma_opt, gamma_design].
-    from urvm.control.hinf import hinfsyn_lmi
     from tests.test_hinf_lmi import sp_design1_plant
+    from urvm.control.hinf import hinfsyn_lmi
 
     P = sp_design1_plant()
     _, _, gam, rep = hinfsyn_lmi(P, 1, 1, gamma_margin=1.0)
@@ -430,8 +434,8 @@ def test_the_number_of_lmi_unknowns_is_reported():
     # Bh (n x p2), Ch (m2 x n) and Dh (m2 x p2). The Riccati route solves no SDP: 0. Counted
     # here from the cvxpy problem sizes would be the same sums; written out for S&P Ex. 2.17
     # (n = 4, one measurement and one control).
-    from urvm.control.hinf import hinfsyn_lmi
     from tests.test_hinf_lmi import sp_design1_plant
+    from urvm.control.hinf import hinfsyn_lmi
 
     P = sp_design1_plant()
     n = P.nstates
@@ -448,8 +452,12 @@ def test_the_riccati_route_reports_the_points_that_failed_before_the_one_kept(mo
     # fail here (SGC97 Ex. 7, a regular plant: the 10x channels give the same level to ~eps^2),
     # so the next point is kept, its size in the status and the failure in failed_condition;
     # the controller still passes the closed-loop check.
+    from tests.test_hinf_lmi import (
+        SGC97_SLICOT,
+        assert_closed_loop_ok,
+        sgc97_example7_plant,
+    )
     from urvm.control.hinf import hinfsyn_lmi, synthesis
-    from tests.test_hinf_lmi import SGC97_SLICOT, assert_closed_loop_ok, sgc97_example7_plant
 
     calls = []
     true_strictify = synthesis._strictify
