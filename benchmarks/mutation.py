@@ -255,6 +255,12 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
     Equivalent("urvm/control/hinf/norms.py", "Gt->GtE", "g > gam_lb * (1.0 + rtol)", "if g > gam_lb * (1.0 + rtol):",
                "> and >= differ only when sigma_max equals gam_lb (1 + rtol) exactly, a float no frequency hits (with "
                "rtol = 0 it repeats the same level until max_iter: the same result)"),
+    Equivalent("urvm/control/hinf/norms.py", "const 0->1", "0", "n = A.shape[0]",
+               "a square matrix: shape[1] is shape[0] (in _sigma_max and hinf_norm)", count=2),
+    Equivalent("urvm/control/hinf/norms.py", "const 0->1", "0", "mids = np.where(mids > 0, mids",
+               "below 1 rad/s the arithmetic mean of two neighbouring crossings replaces the geometric one: both lie in the "
+               "same interval between the crossings, so the same intervals are probed and the loop still stops only when "
+               "(1 + 2 rtol) gam_lb has no crossing; the result moves within the rtol bound, not beyond it", at="0, mids"),
     # the Riccati route's bisection
     Equivalent("urvm/control/hinf/riccati.py", "const 0.0->1.0", "0.0", "a = np.linalg.norm((np.eye(p.p1) - P12) @ p.D11, 2) if p.D11.size else 0.0",
                "D11 is never empty: _partition requires w and z (0 < ncon < inputs, 0 < nmeas < outputs), and the "
