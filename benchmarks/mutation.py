@@ -86,7 +86,8 @@ MODULES: dict[str, tuple[str, ...]] = {
                                         "tests/test_mutation_kills_hinf_design.py",
                                         "tests/test_mutation_kills_hinf_partition.py",
                                         "tests/test_mutation_kills_hinf_reduction.py",
-                                        "tests/test_mutation_kills_reconstruction.py")
+                                        "tests/test_mutation_kills_reconstruction.py",
+                                        "tests/test_mutation_kills_hinf_synthesis.py")
        for name in ("partition", "lmis", "reconstruction", "synthesis", "riccati", "norms")},
     # the kernels: held equal to their reference implementations
     "urvm/control/_smc_kernel.py": ("tests/test_smc.py::test_compiled_step_equals_the_reference_step",
@@ -120,7 +121,7 @@ PLAN: dict[str, int] = {
     "urvm/control/hinf/reconstruction.py": 30,    # of 266, 13 s
     "urvm/control/hinf/lmis.py": 15,              # of 218, about 15 s
     "urvm/control/hinf/synthesis.py": 15,         # of 132, about 15 s
-    "urvm/control/hinf/riccati.py": 15,           # of 209, about 15 s
+    "urvm/control/hinf/riccati.py": 15,           # of 212, about 15 s
     "urvm/control/hinf/norms.py": 15,             # of 117, about 15 s
     "urvm/control/_smc_kernel.py": 50,            # of 216, 3-4 s interpreted
     "urvm/dynamics/_aba_kernel.py": 80,           # of 1555, 3-4 s interpreted
@@ -331,6 +332,41 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
     Equivalent("urvm/control/combined.py", "AugAdd->Sub", "self._k += 1", "self._k += 1",
                "counting down samples the outer loop at k = 0, -N, -2N...: Python's % makes that every N steps too "
                "(both forms, the wrench and the set-point one)", count=2),
+    # the H-infinity norm's bisection (Bruinsma & Steinbuch 1990)
+    Equivalent("urvm/control/hinf/norms.py", "Lt->LtE", "np.abs(lam.real) < tol", "wi = np.sort(np.abs(lam[np.abs(lam.real) < tol].imag))",
+               "< and <= differ only for an eigenvalue whose real part is exactly 1e-8 max(1, |lambda|), a float no Hamiltonian hits"),
+    Equivalent("urvm/control/hinf/norms.py", "const 12->13", "12", "wi = np.unique(np.round(wi, 12))",
+               "the rounding only merges the two copies (+-j w) of a crossing: a copy left apart at 13 decimals adds a "
+               "frequency within 1e-12 rad/s of one already evaluated (the same sigma_max to round-off)"),
+    Equivalent("urvm/control/hinf/norms.py", "const 1->0", "1", "if wi.size == 1:",
+               "with one crossing the else branch gives no midpoint (wi[:-1] is empty) and concatenates wi: mids = wi as well"),
+    Equivalent("urvm/control/hinf/norms.py", "Gt->GtE", "mids > 0", "mids = np.where(mids > 0, mids",
+               "a midpoint is 0 only beside a crossing at w = 0, which needs the level (1 + 2 rtol) gam_lb to be a singular "
+               "value of G(0); gam_lb >= sigma_max(G(0)) (w = 0 is a starting frequency), so at most a round-off crossing, "
+               "and the interval (0, w1) then lies below the level: its midpoint can raise gam_lb by less than rtol"),
+    Equivalent("urvm/control/hinf/norms.py", "Gt->GtE", "g > gam_lb * (1.0 + rtol)", "if g > gam_lb * (1.0 + rtol):",
+               "> and >= differ only when sigma_max equals gam_lb (1 + rtol) exactly, a float no frequency hits (with "
+               "rtol = 0 it repeats the same level until max_iter: the same result)"),
+    Equivalent("urvm/control/hinf/norms.py", "const 0->1", "0", "n = A.shape[0]",
+               "a square matrix: shape[1] is shape[0] (in _sigma_max and hinf_norm)", count=2),
+    Equivalent("urvm/control/hinf/norms.py", "const 0->1", "0", "mids = np.where(mids > 0, mids",
+               "below 1 rad/s the arithmetic mean of two neighbouring crossings replaces the geometric one: both lie in the "
+               "same interval between the crossings, so the same intervals are probed and the loop still stops only when "
+               "(1 + 2 rtol) gam_lb has no crossing; the result moves within the rtol bound, not beyond it", at="0, mids"),
+    # the Riccati route's bisection
+    Equivalent("urvm/control/hinf/riccati.py", "const 0.0->1.0", "0.0", "a = np.linalg.norm((np.eye(p.p1) - P12) @ p.D11, 2) if p.D11.size else 0.0",
+               "D11 is never empty: _partition requires w and z (0 < ncon < inputs, 0 < nmeas < outputs), and the "
+               "regularized plants only add channels"),
+    Equivalent("urvm/control/hinf/riccati.py", "Gt->GtE", "hi > 100000000.0 * scale", "if point is not None or hi > 1e8 * scale:",
+               "the bracket's levels are max(2 lo, 1e-3 scale) 4^k: 1e-3 4^k is never 1e8 (4^k = 1e11 has no integer k), "
+               "and 2 lo 4^k equal to 1e8 scale is a float coincidence; > and >= differ only there"),
+    # the LMI stages
+    Equivalent("urvm/control/hinf/lmis.py", "Or->And", "R.value is None or g.value is None", "if R.value is None or g.value is None:",
+               "verify runs only after an 'optimal' status, when cvxpy has set every variable's value: R.value and "
+               "g.value are None together or not at all"),
+    Equivalent("urvm/control/hinf/lmis.py", "const 1e-300->-1e-300", "1e-300", "floor = 1e-12 * max(lam.max(), 1e-300)",
+               "R is positive definite at every point balanced (the coupling [R, I; I, S] >= 0 of the LMI and Riccati "
+               "points gives R >= S^-1 > 0): lam.max() > 1e-300, so the floor is 1e-12 lam.max() either way"),
 )
 
 
