@@ -370,7 +370,7 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
     Equivalent("urvm/control/smc.py", "IsNot->Is", "self._dq_diag is not None", "if self._dq_diag is not None:",
                "only the shortcut of step_reference: with D_lin taken as written the shortcut's D(nu) is the model's "
                "(test_the_damping_matrix_is_the_models_for_every_damping_structure: 1e-12), so both branches give "
-               "the same D r and sigma_D up to the order of the sums", at="self._dq_diag is not None:\n"[:0],
+               "the same D r and sigma_D up to the order of the sums",
                following="D^(nu) once"),
     Equivalent("urvm/sim/simulator.py", "const 0.0->1.0", "0.0", '"tau": tau_fn(0.0)',
                "the initial hold's torque is never read: each step sets it before the controller's measurement "
