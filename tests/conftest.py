@@ -110,6 +110,26 @@ def box_arm_system():
     return urvm.load_system(vehicle=DATA / "box_vehicle.urdf", arms=[dict(urdf=DATA / "arm2.urdf", mount_frame="arm_mount")])
 
 
+def assert_engines_agree(system, reference, q, v, tau, tol=1e-9):
+    """The compiled engine against the reference one at one state: the mass matrix, the bias, the
+    accelerations, the inverse dynamics and every body's force, each to ``tol`` relative to its
+    largest entry (or 1). Returns the reference accelerations."""
+
+    def rel(a, b):
+        return np.abs(a - b).max() / max(np.abs(b).max(), 1.0)
+
+    assert rel(system.mass_matrix(q), reference.mass_matrix(q)) < tol
+    assert rel(system.bias(q, v), reference.bias(q, v)) < tol
+    qdd = reference.forward_dynamics(q, v, tau)
+    assert rel(system.forward_dynamics(q, v, tau), qdd) < tol
+    assert rel(system.inverse_dynamics(q, v, qdd), tau) < tol
+    F, F_ref = system.body_forces(q, v, qdd), reference.body_forces(q, v, qdd)
+    assert F.keys() == F_ref.keys()
+    scale = max(max(np.abs(f).max() for f in F_ref.values()), 1.0)
+    assert max(np.abs(F[j] - F_ref[j]).max() for j in F) < tol * scale
+    return qdd
+
+
 def random_state(system, seed=0, speed=1.0):
     """A random configuration (any orientation) and velocity."""
     rng = np.random.default_rng(seed)

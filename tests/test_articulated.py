@@ -20,7 +20,7 @@ import urvm
 from urvm.dynamics import articulated
 from urvm.errors import ModelError, SimulationError
 
-from conftest import DATA, random_state
+from conftest import DATA, assert_engines_agree, random_state
 
 TOL = 1e-9
 
@@ -139,15 +139,7 @@ def test_the_plants_two_engines_agree(name):
     reference = system.with_engine("reference")
     assert system.engine == "compiled" and system.copy().engine == "compiled" and reference.scaled(added_mass=2).engine == "reference"
     for q, v, tau in _states(system, 3, seed=21):
-        assert _rel(system.mass_matrix(q), reference.mass_matrix(q)) < TOL
-        assert _rel(system.bias(q, v), reference.bias(q, v)) < TOL
-        qdd = reference.forward_dynamics(q, v, tau)
-        assert _rel(system.forward_dynamics(q, v, tau), qdd) < TOL
-        assert _rel(system.inverse_dynamics(q, v, qdd), tau) < TOL
-        F, F_ref = system.body_forces(q, v, qdd), reference.body_forces(q, v, qdd)
-        assert F.keys() == F_ref.keys()
-        scale = max(np.abs(f).max() for f in F_ref.values())
-        assert max(np.abs(F[j] - F_ref[j]).max() for j in F) < TOL * max(scale, 1.0)
+        qdd = assert_engines_agree(system, reference, q, v, tau, TOL)
         assert _rel(system.junction_wrenches(q, v, qdd), reference.junction_wrenches(q, v, qdd)) < TOL
 
 

@@ -20,7 +20,7 @@ import pytest
 import urvm
 from urvm.dynamics import articulated
 
-from conftest import DATA, random_state
+from conftest import DATA, assert_engines_agree, random_state
 
 TOL = 1e-9
 
@@ -114,15 +114,7 @@ def test_the_compiled_plant_equals_the_reference_engine_with_a_prismatic_joint(t
     for seed in (31, 32, 33):
         q, v = random_state(system, seed=seed)
         tau = 20.0 * np.random.default_rng(seed).normal(size=system.nv)
-        assert _rel(system.mass_matrix(q), reference.mass_matrix(q)) < TOL
-        assert _rel(system.bias(q, v), reference.bias(q, v)) < TOL
-        qdd_ref = reference.forward_dynamics(q, v, tau)
-        assert _rel(system.forward_dynamics(q, v, tau), qdd_ref) < TOL
-        assert _rel(system.inverse_dynamics(q, v, qdd_ref), tau) < TOL
-        F, F_ref = system.body_forces(q, v, qdd_ref), reference.body_forces(q, v, qdd_ref)
-        assert F.keys() == F_ref.keys()
-        scale = max(max(np.abs(f).max() for f in F_ref.values()), 1.0)
-        assert max(np.abs(F[j] - F_ref[j]).max() for j in F) < TOL * scale
+        qdd_ref = assert_engines_agree(system, reference, q, v, tau, TOL)
         assert _rel(system.junction_wrenches(q, v, qdd_ref), reference.junction_wrenches(q, v, qdd_ref)) < TOL
         qdd, _ = predictor.predict(q, v, tau)
         assert _rel(qdd, qdd_ref) < TOL
