@@ -201,16 +201,20 @@ def test_a_command_that_is_not_six_finite_numbers_stops_the_run(command, what):
     assert info.value.time == 0.0
 
 
-def test_progress_is_called_every_hundredth_of_the_steps_from_the_start():
-    # 200 steps of 0.0025 s: the docstring's "about a hundred times" is every 200 // 100 = 2
-    # steps, from the first (k = 0, 2, ..., 198: t = 0, 0.005, ..., 0.495), then (0.5, 0.5)
+@pytest.mark.parametrize("duration, dt, spacing", [(0.5, 0.0025, 0.005), (0.1, 0.01, 0.01)],
+                         ids=["200 steps", "10 steps"])
+def test_progress_is_called_every_hundredth_of_the_steps_from_the_start(duration, dt, spacing):
+    # The docstring's "about a hundred times": every max(1, n // 100) steps from the first, then
+    # once at (duration, duration). 200 steps: every 2 steps (k = 0, 2, ..., 198: t = 0, 0.005,
+    # ..., 0.495); 10 steps: a hundredth of the run is less than a step, so at every step.
     from urvm.sim.simulator import simulate
 
     calls = []
-    simulate(_box(), 0.5, dt=0.0025, progress=lambda t, d: calls.append((t, d)))
-    assert len(calls) == 101
-    np.testing.assert_allclose([t for t, _ in calls[:-1]], 0.005 * np.arange(100), rtol=0, atol=1e-12)
-    assert calls[-1] == (0.5, 0.5)
+    simulate(_box(), duration, dt=dt, progress=lambda t, d: calls.append((t, d)))
+    n = round(duration / spacing)
+    assert len(calls) == n + 1
+    np.testing.assert_allclose([t for t, _ in calls[:-1]], spacing * np.arange(n), rtol=0, atol=1e-12)
+    assert calls[-1] == (duration, duration)
 
 
 class _NamedController(_CountingController):
@@ -321,18 +325,6 @@ def test_the_step_count_limit_is_1e15_inclusive(monkeypatch):
         check_run_size(system, 2e15, 1.0)
     with pytest.raises(SimulationError, match=r"is 1e\+15 steps, a result of .* GiB, above the limit of 2 GiB"):
         check_run_size(system, 1e15, 1.0)
-
-
-def test_a_run_of_fewer_than_a_hundred_steps_reports_progress_at_every_step():
-    # 10 steps: a hundredth of the run is less than a step, so progress comes at every step
-    # (k = 0..9, t = 0, 0.01, ..., 0.09), then once at (duration, duration)
-    from urvm.sim.simulator import simulate
-
-    calls = []
-    simulate(_box(), 0.1, dt=0.01, progress=lambda t, d: calls.append((t, d)))
-    assert len(calls) == 11
-    np.testing.assert_allclose([t for t, _ in calls[:-1]], 0.01 * np.arange(10), rtol=0, atol=1e-12)
-    assert calls[-1] == (0.1, 0.1)
 
 
 def test_a_huge_but_finite_command_passes_the_command_check():
