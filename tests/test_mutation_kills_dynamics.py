@@ -203,3 +203,37 @@ def test_the_element_frame_damping_the_predictor_reads_is_the_one_the_plant_appl
         n_e = Xt @ nu
         F_pred = -Xt.T @ (Dq_t @ (np.abs(n_e) * n_e) + n_e[0] * (Dl_t @ n_e))
         np.testing.assert_allclose(F_pred, F, rtol=1e-12, atol=1e-12 * np.abs(F).max())
+
+
+def test_scaling_a_model_twice_multiplies_the_scales():
+    # System.scaled's docstring: the added-mass and damping matrices are scaled, so scaling by a
+    # then by b scales by a b. The added mass enters the mass matrix linearly (M = M_RB + M_A,
+    # Fossen 2011, Eq. 6.2 with Eq. 6.42): the fluid's share of M of the twice-scaled model is
+    # 1.2 x 1.5 = 1.8 times the model's, 1e-12 relative (one product of the same sums).
+    system = urvm.load_system("paper")
+    q, _ = random_state(system, seed=5)
+    twice = system.scaled(added_mass=1.2, damping=0.5).scaled(added_mass=1.5, damping=3.0)
+    M_A = _fluid_mass(system, q)
+    np.testing.assert_allclose(_fluid_mass(twice, q), 1.8 * M_A, rtol=1e-12, atol=1e-12 * np.abs(M_A).max())
+    assert twice.options.added_mass_scale == pytest.approx(1.8, rel=1e-15)
+    assert twice.options.damping_scale == pytest.approx(1.5, rel=1e-15)
+
+
+def test_a_systems_spec_rebuilds_it(box_arm_system):
+    # System.spec is what a saved result stores (meta["system"]) and system_from_spec reads back:
+    # for a system composed from URDF files it names the files, so the rebuilt system has the
+    # same mass matrix (bit for bit: the same files, the same build); a System made without one
+    # still names itself ({"name": ...}), and every derived System keeps its parent's spec.
+    from urvm.dynamics.plant import System
+    from urvm.system import system_from_spec
+
+    system = box_arm_system
+    assert system.spec["vehicle"].endswith("box_vehicle.urdf") and len(system.spec["arms"]) == 1
+    rebuilt = system_from_spec(system.spec)
+    q, _ = random_state(system, seed=6)
+    np.testing.assert_array_equal(rebuilt.mass_matrix(q), system.mass_matrix(q))
+    for derived in (system.scaled(added_mass=1.2), system.with_options(current_N=(0.1, 0.0, 0.0)), system.copy(),
+                    system.with_engine("reference")):
+        assert derived.spec == system.spec
+    bare = System(system.system_model)
+    assert bare.spec == {"name": system.system_model.name}
