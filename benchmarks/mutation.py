@@ -76,7 +76,7 @@ MODULES: dict[str, tuple[str, ...]] = {
     "urvm/sim/simulator.py": ("tests/test_plant.py", "tests/test_prescribed.py", "tests/test_mutation_kills_simulator.py",
                               "tests/test_compiled_loop.py::test_open_loop_wrench_and_saturated_wrench_actuator"),
     "urvm/control/hinf/controller.py": ("tests/test_combined.py", "tests/test_readings.py", "tests/test_hinf_disturbance.py",
-                                        "tests/test_mutation_kills_hinf_design.py"),
+                                        "tests/test_mutation_kills_hinf_design.py", "tests/test_design_store.py"),
     "urvm/hydro/geometry.py": ("tests/test_geometry.py", "tests/test_mutation_kills_geometry.py"),
     "urvm/studies/validation/metrics.py": ("tests/test_validation.py", "tests/test_mutation_kills_validation.py"),
     "urvm/dynamics/articulated.py": ("tests/test_articulated.py", "tests/test_feedforward.py",
@@ -367,6 +367,10 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
     Equivalent("urvm/control/hinf/lmis.py", "const 1e-300->-1e-300", "1e-300", "floor = 1e-12 * max(lam.max(), 1e-300)",
                "R is positive definite at every point balanced (the coupling [R, I; I, S] >= 0 of the LMI and Riccati "
                "points gives R >= S^-1 > 0): lam.max() > 1e-300, so the floor is 1e-12 lam.max() either way"),
+    Equivalent("urvm/control/hinf/partition.py", "Lt->LtE", "col * f + row / f < 0.95 * (col + row)",
+               "if f != 1.0 and (col * f + row / f) < 0.95 * (col + row):",
+               "< and <= differ only when the scaled sum is exactly 0.95 times the unscaled one, a float coincidence "
+               "of a power-of-two f; and any accepted f is a diagonal similarity, which leaves the transfer function as it is"),
     Equivalent("urvm/control/smc.py", "IsNot->Is", "self._dq_diag is not None", "if self._dq_diag is not None:",
                "only the shortcut of step_reference: with D_lin taken as written the shortcut's D(nu) is the model's "
                "(test_the_damping_matrix_is_the_models_for_every_damping_structure: 1e-12), so both branches give "

@@ -196,3 +196,14 @@ def test_the_kernels_run_interpreted_under_numba_disable_jit():
     qdd, _ = articulated.CouplingPredictor(system).predict(system.neutral(), 0.1 * np.ones(system.nv),
                                                            np.linspace(-5.0, 5.0, system.nv))
     np.testing.assert_allclose(json.loads(out.stdout.strip().splitlines()[-1]), qdd, rtol=1e-9, atol=1e-12)
+
+
+def test_kernels_cached_is_true_once_the_plants_kernels_are_compiled():
+    # kernels_cached's docstring: whether a warm-up of the groups loads every kernel from numba's
+    # cache. After a warm-up of the plant (which compiles, or loads, and caches its kernels)
+    # the plant group is cached; no group at all needs nothing (all of none: True).
+    from urvm.dynamics import articulated
+
+    urvm.load_system("paper").warm_up()
+    assert articulated.kernels_cached(("plant",)) is True
+    assert articulated.kernels_cached(()) is True
