@@ -367,6 +367,20 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
     Equivalent("urvm/control/hinf/lmis.py", "const 1e-300->-1e-300", "1e-300", "floor = 1e-12 * max(lam.max(), 1e-300)",
                "R is positive definite at every point balanced (the coupling [R, I; I, S] >= 0 of the LMI and Riccati "
                "points gives R >= S^-1 > 0): lam.max() > 1e-300, so the floor is 1e-12 lam.max() either way"),
+    Equivalent("urvm/dynamics/_aba_kernel.py", "const 0->1", "0", "g0 = oR[0, 0] * f0 + oR[1, 0] * f1 + oR[2, 0] * f2",
+               "the entry multiplies f1, the world gravity's y component, which is 0: the build sets the gravity to "
+               "(0, 0, g) in NED (urvm/model/build.py) and gravity=False to zero", at="0] * f1"),
+    Equivalent("urvm/dynamics/_aba_kernel.py", "const 1->0", "1", "g1 = oR[0, 1] * f0 + oR[1, 1] * f1 + oR[2, 1] * f2",
+               "the entry multiplies f1, the world gravity's y component, which is 0: the build sets the gravity to "
+               "(0, 0, g) in NED (urvm/model/build.py) and gravity=False to zero", at="1] * f1"),
+    Equivalent("urvm/dynamics/_aba_kernel.py", "Gt->GtE", "d > 0.0", "if not d > 0.0:",
+               "> and >= differ only at a pivot of exactly 0.0, an articulated vehicle inertia singular to the last "
+               "bit: the loader's inertia checks exclude it (a body of positive mass and a positive semidefinite "
+               "added mass give a positive definite one), and any other non-physical inertia misses 0.0 by round-off"),
+    Equivalent("urvm/dynamics/_aba_kernel.py", "const 1->0", "1", "for i in range(1, n + 1):",
+               "from 0, the loop also fills F[0], the universe's slot, from its zero inertia, bias and acceleration: "
+               "+-0.0, which compares and adds as the 0.0 it held (predict: nothing reads it; body_forces: F[0] = 0.0 "
+               "just before)", count=2, at="1, n + 1)", following="for r in range(6):"),
     Equivalent("urvm/control/hinf/partition.py", "Lt->LtE", "col * f + row / f < 0.95 * (col + row)",
                "if f != 1.0 and (col * f + row / f) < 0.95 * (col + row):",
                "< and <= differ only when the scaled sum is exactly 0.95 times the unscaled one, a float coincidence "
