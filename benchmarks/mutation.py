@@ -381,6 +381,8 @@ EQUIVALENTS: tuple[Equivalent, ...] = (
                "from 0, the loop also fills F[0], the universe's slot, from its zero inertia, bias and acceleration: "
                "+-0.0, which compares and adds as the 0.0 it held (predict: nothing reads it; body_forces: F[0] = 0.0 "
                "just before)", count=2, at="1, n + 1)", following="for r in range(6):"),
+    Equivalent("urvm/control/_smc_kernel.py", "MatMult-swap", "tau_joint @ tau_joint",
+               "math.sqrt(tau_joint @ tau_joint) if tau_joint.size", "x @ x swapped is x @ x: the same expression"),
     Equivalent("urvm/control/hinf/partition.py", "Lt->LtE", "col * f + row / f < 0.95 * (col + row)",
                "if f != 1.0 and (col * f + row / f) < 0.95 * (col + row):",
                "< and <= differ only when the scaled sum is exactly 0.95 times the unscaled one, a float coincidence "
@@ -1026,6 +1028,14 @@ def table_from_logs(paths, seed: int = 18) -> str:
     return "\n".join(rows) + ("\n\nsurvivors:\n" + "\n".join(left) if left else "")
 
 
+def _log_line(text: str) -> None:
+    """One line of the run's log in one write: the forked workers of ``--workers N`` share the
+    stdout, and ``print`` writes the text and its newline apart (two workers' lines would then
+    interleave and ``--table`` of the log would miss them)."""
+    sys.stdout.write(text + "\n")
+    sys.stdout.flush()
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m benchmarks.mutation", description=__doc__.splitlines()[0])
     parser.add_argument("--module", action="append", help="a module path (repeatable); default: all of MODULES")
@@ -1073,7 +1083,7 @@ def main(argv=None) -> int:
     for path in modules:
         sample = args.sample if args.sample is not None else PLAN.get(path, 20)
         result = run_module_parallel(path, args.workers, sample=sample, seed=args.seed, workdir=workdir, only=only,
-                                     tests=args.tests, log=lambda s: print(s, flush=True), order=not args.no_order,
+                                     tests=args.tests, log=_log_line, order=not args.no_order,
                                      run_unreached=args.run_unreached)
         row = result.row()
         rows.append(dict(row, outcomes={result.mutants[i].id: o for i, o in result.outcomes.items()}))
