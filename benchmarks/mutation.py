@@ -2,7 +2,7 @@
 
 Run it (not part of CI, nor of ``python -m benchmarks``)::
 
-    python -m benchmarks.mutation --workers 2             # every module of MODULES, PLAN's share of each: about an hour
+    python -m benchmarks.mutation --workers 2             # every module of MODULES, PLAN's share of each: under an hour
     python -m benchmarks.mutation --module urvm/sim/metrics.py --sample 0   # one module, every mutant
     python -m benchmarks.mutation --list urvm/control/smc.py              # the mutants, not run
 
