@@ -280,7 +280,9 @@ def simulate(
     }
 
     def record(i, t):
-        qdd = accel(q, v, x, t)
+        # the acceleration at this state: computed already when the controller's measurement
+        # needed the prescribed motion's torques (the same inputs), else now
+        qdd = start["a"] if start["a"] is not None else accel(q, v, x, t)
         start["a"] = qdd
         if joint_motion is not None:
             hold["tau"] = hold["tau_needed"]
