@@ -36,19 +36,16 @@ import time  # noqa: E402
 import warnings  # noqa: E402
 
 import numpy as np  # noqa: E402
-import pinocchio as pin  # noqa: E402
 
 try:
+    from benchmarks.bench_plant import _load, best_cpu_us, cycling_calls, random_states
     from benchmarks.machine import header
 except ImportError:  # run as a script from the folder
     sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    from bench_plant import _load, best_cpu_us, cycling_calls, random_states
     from machine import header
 
 RUNS = ("smc", "hinf", "smc+hinf", "smc+ff", "hinf+ff", "smc+hinf+ff")
-
-
-def _load() -> str:
-    return " / ".join(f"{x:.2f}" for x in os.getloadavg())
 
 
 def best_cpu(fn, repeat: int) -> float:
@@ -59,13 +56,6 @@ def best_cpu(fn, repeat: int) -> float:
         fn()
         out.append(time.process_time() - c0)
     return min(out)
-
-
-def per_call_us(fn, n: int, repeat: int) -> float:
-    def loop():
-        for _ in range(n):
-            fn()
-    return best_cpu(loop, repeat) / n * 1e6
 
 
 def run(quick: bool = False, repeat: int = 5, batch: int = 64) -> dict:
@@ -88,13 +78,8 @@ def run(quick: bool = False, repeat: int = 5, batch: int = 64) -> dict:
     kernel = compiled._loop_kernel()
     sc = load_scenario("paper")
     plant = R.build_plant(sc)
-    model, data = plant.model, plant.model.createData()
-    rng = np.random.default_rng(0)
     n_states = 200 if quick else 2000
-    Q = np.array([pin.randomConfiguration(model, -2 * np.ones(model.nq), 2 * np.ones(model.nq)) for _ in range(n_states)])
-    V = 0.3 * rng.normal(size=(n_states, model.nv))
-    T = 20 * rng.normal(size=(n_states, model.nv))
-    QDD = np.empty_like(V)
+    Q, V, T, QDD = random_states(plant.model, n_states)
     args = plant.predictor()._args
     t0 = time.perf_counter()
     kernel.aba_batch(args, Q[:1], V[:1], T[:1], QDD[:1])
@@ -102,23 +87,10 @@ def run(quick: bool = False, repeat: int = 5, batch: int = 64) -> dict:
     print(f"kernels ready: dynamics {t_dyn:.2f} s, closed loop {t_loop:.2f} s, the benchmark's ABA loop {t_bench_kernel:.2f} s "
           "(wall; compilation the first time, numba's cache afterwards)")
 
-    i = [0]
-
-    def nxt():
-        i[0] = (i[0] + 1) % n_states
-        return i[0]
-
-    def aba():
-        k = nxt()
-        pin.aba(model, data, Q[k], V[k], T[k])
-
-    def fd():
-        k = nxt()
-        plant.forward_dynamics(Q[k], V[k], T[k])
-
+    _, aba, fd = cycling_calls(plant, Q, V, T)
     n_calls = 2000 if quick else 20000
-    us_aba = per_call_us(aba, n_calls, repeat)
-    us_fd = per_call_us(fd, n_calls, repeat)
+    us_aba = best_cpu_us(aba, n_calls, repeat)
+    us_fd = best_cpu_us(fd, n_calls, repeat)
     us_rhs = best_cpu(lambda: kernel.aba_batch(args, Q, V, T, QDD), repeat * 3) / n_states * 1e6
 
     # closed-loop runs

@@ -45,6 +45,37 @@ def _load() -> str:
     return " / ".join(f"{x:.2f}" for x in os.getloadavg())
 
 
+def random_states(model, n_states: int):
+    """``n_states`` states of ``model`` to time on: random configurations (joints in [-2, 2]),
+    speeds of about 0.3 and torques of about 20 (seed 0), and a buffer for accelerations."""
+    rng = np.random.default_rng(0)
+    Q = np.array([pin.randomConfiguration(model, -2 * np.ones(model.nq), 2 * np.ones(model.nq)) for _ in range(n_states)])
+    V = 0.3 * rng.normal(size=(n_states, model.nv))
+    T = 20 * rng.normal(size=(n_states, model.nv))
+    return Q, V, T, np.empty_like(V)
+
+
+def cycling_calls(system, Q, V, T):
+    """``(nxt, aba, fd)``: the next state's index (round the states), and one ``pin.aba`` or one
+    ``system.forward_dynamics`` at the next state: the two calls the benchmarks compare."""
+    model, data = system.model, system.model.createData()
+    n_states, i = len(Q), [0]
+
+    def nxt():
+        i[0] = (i[0] + 1) % n_states
+        return i[0]
+
+    def aba():
+        k = nxt()
+        pin.aba(model, data, Q[k], V[k], T[k])
+
+    def fd():
+        k = nxt()
+        system.forward_dynamics(Q[k], V[k], T[k])
+
+    return nxt, aba, fd
+
+
 def best_cpu_us(fn, n: int, repeat: int = 7) -> float:
     """Best CPU time (``time.process_time``) of ``n`` calls of ``fn`` over ``repeat`` tries, µs a call."""
     out = []
@@ -61,12 +92,7 @@ def plant_split(name="paper", n_states=2000, n_calls=20000, loop=True) -> dict:
     from numba import njit
 
     system = urvm.load_system(name).warm_up()
-    model, data = system.model, system.model.createData()
-    rng = np.random.default_rng(0)
-    Q = np.array([pin.randomConfiguration(model, -2 * np.ones(model.nq), 2 * np.ones(model.nq)) for _ in range(n_states)])
-    V = 0.3 * rng.normal(size=(n_states, model.nv))
-    T = 20 * rng.normal(size=(n_states, model.nv))
-    QDD = np.empty_like(V)
+    Q, V, T, QDD = random_states(system.model, n_states)
     kernel, ints, floats, nv = system._plant_kernel()
 
     @njit
@@ -80,20 +106,7 @@ def plant_split(name="paper", n_states=2000, n_calls=20000, loop=True) -> dict:
 
     dispatch_only(ints, floats, Q[0], V[0], T[0], QDD[0])
     kernel_loop(ints, floats, Q[:2], V[:2], T[:2], QDD[:2])
-    i = [0]
-
-    def nxt():
-        i[0] = (i[0] + 1) % n_states
-        return i[0]
-
-    def aba():
-        k = nxt()
-        pin.aba(model, data, Q[k], V[k], T[k])
-
-    def fd():
-        k = nxt()
-        system.forward_dynamics(Q[k], V[k], T[k])
-
+    nxt, aba, fd = cycling_calls(system, Q, V, T)
     qdd = np.empty(nv)
 
     def kernel_alone():

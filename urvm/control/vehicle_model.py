@@ -362,5 +362,6 @@ def _symmetric_if_round_off(D: np.ndarray) -> np.ndarray:
     """``D`` symmetrized when it is symmetric up to round-off (the sums of ``A_e^T D_e A_e``),
     else as it is: a linear damping written with unsymmetric coupling (a URDF may, as long as
     its symmetric part dissipates) is what the plant applies, so it is the model's too."""
-    sym = 0.5 * (D + D.T)
-    return sym if np.allclose(D, D.T, rtol=0.0, atol=1e-12 * max(float(np.abs(D).max()), 1e-300)) else D
+    if np.allclose(D, D.T, rtol=0.0, atol=1e-12 * max(float(np.abs(D).max()), 1e-300)):
+        return 0.5 * (D + D.T)
+    return D
