@@ -106,25 +106,25 @@ KERNELS = ("urvm/control/_smc_kernel.py", "urvm/dynamics/_aba_kernel.py")
 # cheap modules run whole, the costly ones (the H-infinity runtime and synthesis, 13-15 s a
 # mutant; the interpreted kernels, 1555 mutants of the ABA) as seeded samples. 0: every mutant.
 PLAN: dict[str, int] = {
-    "urvm/sim/metrics.py": 0,                     # 138 x 2 s
-    "urvm/studies/validation/metrics.py": 0,      # 63 x 4 s
-    "urvm/control/combined.py": 0,                # 57 x 5 s
-    "urvm/control/smc.py": 60,                    # of 271, 5 s
-    "urvm/dynamics/plant.py": 50,                 # of 153, 6 s
-    "urvm/dynamics/hydro_table.py": 50,           # of 182, 6 s
-    "urvm/sim/simulator.py": 50,                  # of 188, 6 s
-    "urvm/dynamics/articulated.py": 80,           # of 196, 6 s
-    "urvm/hydro/geometry.py": 80,                 # of 450, 6 s
-    "urvm/control/hinf/controller.py": 40,        # of 142, 13 s
-    "urvm/control/hinf/mixed_sensitivity.py": 30,  # of 215, 13 s
-    "urvm/control/hinf/partition.py": 30,         # of 137, 9 s
-    "urvm/control/hinf/reconstruction.py": 30,    # of 266, 13 s
-    "urvm/control/hinf/lmis.py": 15,              # of 218, about 15 s
-    "urvm/control/hinf/synthesis.py": 15,         # of 132, about 15 s
-    "urvm/control/hinf/riccati.py": 15,           # of 212, about 15 s
-    "urvm/control/hinf/norms.py": 15,             # of 117, about 15 s
-    "urvm/control/_smc_kernel.py": 50,            # of 216, 3-4 s interpreted
-    "urvm/dynamics/_aba_kernel.py": 80,           # of 1555, 3-4 s interpreted
+    "urvm/sim/metrics.py": 0,                     # 2 s a mutant, all of them
+    "urvm/studies/validation/metrics.py": 0,      # 4 s a mutant, all of them
+    "urvm/control/combined.py": 0,                # 5 s a mutant, all of them
+    "urvm/control/smc.py": 60,                    # 5 s a mutant
+    "urvm/dynamics/plant.py": 50,                 # 6 s a mutant
+    "urvm/dynamics/hydro_table.py": 50,           # 6 s a mutant
+    "urvm/sim/simulator.py": 50,                  # 6 s a mutant
+    "urvm/dynamics/articulated.py": 80,           # 6 s a mutant
+    "urvm/hydro/geometry.py": 80,                 # 6 s a mutant
+    "urvm/control/hinf/controller.py": 40,        # 13 s a mutant
+    "urvm/control/hinf/mixed_sensitivity.py": 30,  # 13 s a mutant
+    "urvm/control/hinf/partition.py": 30,         # 9 s a mutant
+    "urvm/control/hinf/reconstruction.py": 30,    # 13 s a mutant
+    "urvm/control/hinf/lmis.py": 15,              # about 15 s a mutant
+    "urvm/control/hinf/synthesis.py": 15,         # about 15 s a mutant
+    "urvm/control/hinf/riccati.py": 15,           # about 15 s a mutant
+    "urvm/control/hinf/norms.py": 15,             # about 15 s a mutant
+    "urvm/control/_smc_kernel.py": 50,            # 3-4 s a mutant interpreted
+    "urvm/dynamics/_aba_kernel.py": 80,           # 3-4 s a mutant interpreted
 }
 
 # Surviving mutants that cannot change any result, with why. An entry names its mutant by what
